@@ -1,0 +1,432 @@
+"""Forward and closed-form inverse kinematics of the 6R arm (SPEC §1-3), pure NumPy.
+
+Conventions
+-----------
+Standard Denavit-Hartenberg, one transform per joint (SPEC §1)::
+
+    A_i = Rot_z(theta_i) · Trans_z(d_i) · Trans_x(a_i) · Rot_x(alpha_i),   T = A_1 ... A_6
+
+with the fixed structure ``d = (L1, 0, 0, 0, 0, L5)``, ``a = (0, L2, L3, L4, 0, 0)``,
+``alpha = (+90°, 0, 0, -90°, +90°, 0)``. Lengths are metres, angles radians, poses 4×4
+homogeneous transforms of the hand frame H in the base frame. Batch dimensions come first.
+
+Inverse kinematics (derived from the chain above, SPEC §3)
+-----------------------------------------------------------
+With ``n, o, a`` the columns of the hand rotation and ``p`` its position:
+
+1. wrist point ``w = p − L5·a`` (it is the origin of frame 4);
+2. shoulder branch: ``q1 = atan2(w_y, w_x)`` or that ``+ π``; ``r = (cos q1, sin q1, 0)``
+   spans the arm plane with ``k = (0, 0, 1)``;
+3. wrist branch: joint 5's axis ``z4 = −sin(q234)·r + cos(q234)·k`` must be perpendicular
+   to ``a``, so ``q234 = atan2(a_z, a·r)`` or that ``+ π``;
+4. elbow branch: the planar two-link problem for the point
+   ``(x, z) = (w·r − L4 cos q234, w_z − L1 − L4 sin q234)`` of the arm plane:
+   ``cos q3 = (x² + z² − L2² − L3²) / (2 L2 L3)`` (law of cosines), ``q3 = ±acos``,
+   ``q2 = atan2(z, x) − atan2(L3 sin q3, L2 + L3 cos q3)``, ``q4 = q234 − q2 − q3``;
+5. the remaining wrist rotation ``R_4^T R = Rot_z(q5) · Rot_x(90°) · Rot_z(q6)`` whose third
+   column is ``(sin q5, −cos q5, 0)`` and third row ``(sin q6, cos q6, 0)``:
+   ``q5 = atan2(x4·a, z1·a)``, ``q6 = atan2(z4·n, z4·o)`` with ``x4 = cos q234·r + sin q234·k``
+   and ``z1 = (sin q1, −cos q1, 0)``.
+
+This yields 2 × 2 × 2 = 8 candidate solutions. Branch ``b`` (0..7) is
+``4·shoulder + 2·wrist + elbow``; see :data:`BRANCH_NAMES`.
+
+Singular cases and the defined choice made in each:
+
+* wrist point on the base axis (``hypot(w_x, w_y) < 1e-12`` m): ``q1`` is free; it keeps the
+  reference value ``q_ref[0]`` when one is given, else 0 (the other shoulder branch adds π);
+* approach axis parallel to joints 2-4 (``a ∥ z1`` within 1e-9, i.e. ``q5 = 0``): ``q234`` is free
+  (``q6`` absorbs it); it keeps ``q_ref[1] + q_ref[2] + q_ref[3]`` when a reference is given,
+  else the direction from the shoulder to the wrist point, ``atan2(w_z − L1, w·r)``;
+* stretched or folded elbow (``|cos q3|`` within 1e-9 of 1): ``cos q3`` is clipped to ±1, the
+  two elbow branches coincide and :func:`ik` returns the solution once.
+
+Angles are wrapped into ``[−π, π)``; a solution whose joints lie outside the limits by no
+more than :data:`LIMIT_TOL` is clipped onto the limit, one beyond that is invalid.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = [
+    "ALPHA",
+    "BRANCH_NAMES",
+    "LIMIT_TOL",
+    "IKResult",
+    "UnreachablePose",
+    "dh_transforms",
+    "fk",
+    "ik",
+    "ik_batch",
+    "link_frames",
+    "pose_from_xyzrpy",
+    "select_closest",
+    "xyzrpy_from_pose",
+]
+
+#: DH twist angles alpha_i of the fixed structure (SPEC §1), rad.
+ALPHA = np.array([np.pi / 2, 0.0, 0.0, -np.pi / 2, np.pi / 2, 0.0])
+#: Joints may exceed their limits by this much (rad) before a solution is invalid.
+LIMIT_TOL = 1e-9
+#: Tolerance on |cos q3| - 1 before a pose counts as beyond reach.
+REACH_TOL = 1e-9
+_AXIS_EPS = 1e-12
+_WRIST_EPS = 1e-9
+_TWO_PI = 2.0 * np.pi
+
+#: Names of the 8 branches, index ``4·shoulder + 2·wrist + elbow``.
+BRANCH_NAMES = tuple(
+    f"shoulder={'front' if s == 0 else 'back'},wrist={'+' if w == 0 else '-'},"
+    f"elbow={'+' if e == 0 else '-'}"
+    for s in (0, 1)
+    for w in (0, 1)
+    for e in (0, 1)
+)
+
+
+class UnreachablePose(ValueError):
+    """No joint solution within limits exists for a pose.
+
+    ``reason`` is one of ``"out_of_reach"`` (the hand position is farther than the arm
+    reaches), ``"orientation"`` (the position is within reach but the wrist point that this
+    orientation needs is not) or ``"joint_limits"`` (solutions exist, none within limits).
+    """
+
+    def __init__(self, reason: str, detail: str = ""):
+        self.reason = reason
+        super().__init__(f"unreachable pose ({reason}){': ' + detail if detail else ''}")
+
+
+@dataclass(frozen=True)
+class IKResult:
+    """All 8 candidate solutions of a batch of poses (SPEC §3).
+
+    q: (N, 8, 6) joint angles, rad, wrapped into [-π, π) (clipped onto limits within
+    LIMIT_TOL); reachable: (N, 8) the planar sub-problem has a solution; valid: (N, 8)
+    reachable and within joint limits.
+    """
+
+    q: np.ndarray
+    reachable: np.ndarray
+    valid: np.ndarray
+
+
+# ----------------------------------------------------------------------------- forward
+
+
+def dh_transforms(q: np.ndarray, lengths) -> np.ndarray:
+    """Joint transforms A_1..A_6 (SPEC §1).
+
+    q: (..., 6) joint angles, rad; lengths: (L1, L2, L3, L4, L5), m.
+    Returns (..., 6, 4, 4).
+    """
+    q = np.asarray(q, dtype=float)
+    if q.shape[-1:] != (6,):
+        raise ValueError(f"q must have shape (..., 6), got {q.shape}")
+    L1, L2, L3, L4, L5 = (float(v) for v in lengths)
+    d = np.array([L1, 0.0, 0.0, 0.0, 0.0, L5])
+    a = np.array([0.0, L2, L3, L4, 0.0, 0.0])
+    ca, sa = np.cos(ALPHA), np.sin(ALPHA)
+    ct, st = np.cos(q), np.sin(q)
+    A = np.zeros(q.shape[:-1] + (6, 4, 4))
+    A[..., 0, 0] = ct
+    A[..., 0, 1] = -st * ca
+    A[..., 0, 2] = st * sa
+    A[..., 0, 3] = a * ct
+    A[..., 1, 0] = st
+    A[..., 1, 1] = ct * ca
+    A[..., 1, 2] = -ct * sa
+    A[..., 1, 3] = a * st
+    A[..., 2, 1] = sa
+    A[..., 2, 2] = ca
+    A[..., 2, 3] = d
+    A[..., 3, 3] = 1.0
+    return A
+
+
+def link_frames(q: np.ndarray, lengths) -> np.ndarray:
+    """Frames 0 (base) to 6 (hand H) in the base frame (SPEC §2).
+
+    q: (..., 6) rad. Returns (..., 7, 4, 4); frame i is A_1 ... A_i, frame 0 the identity.
+    """
+    A = dh_transforms(q, lengths)
+    F = np.empty(A.shape[:-3] + (7, 4, 4))
+    F[..., 0, :, :] = np.eye(4)
+    for i in range(6):
+        F[..., i + 1, :, :] = F[..., i, :, :] @ A[..., i, :, :]
+    return F
+
+
+def fk(q: np.ndarray, lengths) -> np.ndarray:
+    """Hand pose T = A_1 ... A_6 (SPEC §2). q: (..., 6) rad -> (..., 4, 4), m.
+
+    Example: at q = 0 the hand points along -y of the base frame (SPEC §1 note).
+
+    >>> T = fk(np.zeros(6), (0.41, 0.35, 0.25, 0.15, 0.10))
+    >>> np.round(T[:3, 2], 6).tolist(), np.round(T[:3, 3], 6).tolist()
+    ([0.0, -1.0, 0.0], [0.75, -0.1, 0.41])
+    """
+    A = dh_transforms(q, lengths)
+    T = A[..., 0, :, :]
+    for i in range(1, 6):
+        T = T @ A[..., i, :, :]
+    return T
+
+
+# ------------------------------------------------------------------------- orientation
+
+
+def pose_from_xyzrpy(x, y, z, roll, pitch, yaw) -> np.ndarray:
+    """4×4 pose from position (m) and roll, pitch, yaw (rad), broadcasting over inputs.
+
+    ``R = Rot_z(yaw) · Rot_y(pitch) · Rot_x(roll)`` (SPEC §1). Returns (..., 4, 4).
+    """
+    x, y, z, roll, pitch, yaw = np.broadcast_arrays(
+        *(np.asarray(v, dtype=float) for v in (x, y, z, roll, pitch, yaw))
+    )
+    cr, sr, cp, sp, cy, sy = (np.cos(roll), np.sin(roll), np.cos(pitch), np.sin(pitch),
+                              np.cos(yaw), np.sin(yaw))
+    T = np.zeros(x.shape + (4, 4))
+    T[..., 0, 0] = cy * cp
+    T[..., 0, 1] = cy * sp * sr - sy * cr
+    T[..., 0, 2] = cy * sp * cr + sy * sr
+    T[..., 1, 0] = sy * cp
+    T[..., 1, 1] = sy * sp * sr + cy * cr
+    T[..., 1, 2] = sy * sp * cr - cy * sr
+    T[..., 2, 0] = -sp
+    T[..., 2, 1] = cp * sr
+    T[..., 2, 2] = cp * cr
+    T[..., 0, 3], T[..., 1, 3], T[..., 2, 3] = x, y, z
+    T[..., 3, 3] = 1.0
+    return T
+
+
+def xyzrpy_from_pose(T: np.ndarray) -> np.ndarray:
+    """Inverse of :func:`pose_from_xyzrpy`: (..., 4, 4) -> (..., 6) as x, y, z, roll, pitch, yaw.
+
+    Pitch is returned in [-π/2, π/2]; at pitch = ±π/2 (gimbal lock) roll is set to 0 and
+    yaw carries the whole rotation about z.
+    """
+    T = np.asarray(T, dtype=float)
+    R = T[..., :3, :3]
+    pitch = np.arcsin(np.clip(-R[..., 2, 0], -1.0, 1.0))
+    cp = np.hypot(R[..., 0, 0], R[..., 1, 0])
+    lock = cp < 1e-9
+    roll = np.where(lock, 0.0, np.arctan2(R[..., 2, 1], R[..., 2, 2]))
+    yaw = np.where(lock, np.arctan2(-R[..., 0, 1], R[..., 1, 1]),
+                   np.arctan2(R[..., 1, 0], R[..., 0, 0]))
+    return np.stack([T[..., 0, 3], T[..., 1, 3], T[..., 2, 3], roll, pitch, yaw], axis=-1)
+
+
+def _check_poses(T: np.ndarray) -> np.ndarray:
+    T = np.asarray(T, dtype=float)
+    if T.shape[-2:] != (4, 4):
+        raise ValueError(f"pose must have shape (..., 4, 4), got {T.shape}")
+    if not np.all(np.isfinite(T)):
+        raise ValueError("pose contains NaN or infinite entries")
+    n, o, a = T[..., :3, 0], T[..., :3, 1], T[..., :3, 2]
+    # orthonormal with det +1  <=>  |n| = |o| = 1, n ⊥ o and a = n × o
+    err = np.maximum(np.abs(np.einsum("...i,...i->...", n, n) - 1.0),
+                     np.abs(np.einsum("...i,...i->...", o, o) - 1.0))
+    err = np.maximum(err, np.abs(np.einsum("...i,...i->...", n, o)))
+    err = np.maximum(err, np.abs(np.cross(n, o) - a).max(axis=-1))
+    if np.any(err > 1e-6):
+        raise ValueError("pose rotation is not a proper rotation matrix "
+                         "(columns must be orthonormal with z = x × y)")
+    return T
+
+
+# ----------------------------------------------------------------------------- inverse
+
+
+def _wrap(q):
+    """Angles into [-π, π): q − 2π·floor((q + π) / 2π) (floor is ~4× cheaper than %)."""
+    return q - _TWO_PI * np.floor((q + np.pi) * (1.0 / _TWO_PI))
+
+
+def ik_batch(T: np.ndarray, lengths, limits, q_ref: np.ndarray | None = None) -> IKResult:
+    """All 8 closed-form IK branches for a batch of poses (SPEC §3, module docstring).
+
+    T: (N, 4, 4) hand poses, m; lengths: (L1..L5), m; limits: (6, 2) rad;
+    q_ref: optional (N, 6) or (6,) reference joints, rad, used only in singular cases.
+    Returns :class:`IKResult` with q (N, 8, 6), reachable and valid (N, 8).
+    """
+    T = _check_poses(T)
+    if T.ndim != 3:
+        raise ValueError(f"ik_batch expects poses of shape (N, 4, 4), got {T.shape}")
+    N = T.shape[0]
+    L1, L2, L3, L4, L5 = (float(v) for v in lengths)
+    limits = np.asarray(limits, dtype=float)
+    if q_ref is None:
+        q1_ref = np.zeros(N)
+        q234_ref = None
+    else:
+        q_ref = np.broadcast_to(np.asarray(q_ref, dtype=float), (N, 6))
+        q1_ref = q_ref[:, 0]
+        q234_ref = q_ref[:, 1] + q_ref[:, 2] + q_ref[:, 3]
+
+    # Components as contiguous (N,) rows: elementwise kernels run ~2× faster than on the
+    # strided views of an (N, 4, 4) array.
+    C = np.ascontiguousarray(T[:, :3, :].transpose(2, 1, 0))       # (4 columns, 3 rows, N)
+    n, o, a, p = (C[j].T for j in range(4))                          # (N, 3) views
+    w = p - L5 * a
+    rho = np.hypot(w[:, 0], w[:, 1])
+    phi = np.where(rho < _AXIS_EPS, q1_ref, np.arctan2(w[:, 1], w[:, 0]))
+    h = w[:, 2] - L1
+
+    # Branch axes: shoulder s (N, 2), then wrist f, then elbow e -> (N, 2, 2, 2).
+    sgn = np.array([1.0, -1.0])
+    q1 = phi[:, None] + np.array([0.0, np.pi])                       # (N, 2)
+    c1, s1 = np.cos(phi)[:, None] * sgn, np.sin(phi)[:, None] * sgn  # cos(φ + π) = −cos φ
+    rho_s = np.where((rho < _AXIS_EPS)[:, None], w[:, 0:1] * c1 + w[:, 1:2] * s1, rho[:, None] * sgn)
+    ar = a[:, 0:1] * c1 + a[:, 1:2] * s1                               # a·r
+    az = np.broadcast_to(a[:, 2:3], ar.shape)
+    wrist_singular = np.hypot(ar, az) < _WRIST_EPS
+    if q234_ref is None:
+        free = np.arctan2(np.broadcast_to(h[:, None], ar.shape), rho_s)
+    else:
+        free = np.broadcast_to(q234_ref[:, None], ar.shape)
+    q234_0 = np.where(wrist_singular, free, np.arctan2(az, ar))
+    q234 = q234_0[:, :, None] + np.array([0.0, np.pi])                # (N, 2, 2)
+    c234, s234 = np.cos(q234_0)[..., None] * sgn, np.sin(q234_0)[..., None] * sgn
+
+    x = rho_s[:, :, None] - L4 * c234
+    z = h[:, None, None] - L4 * s234
+    D = (x * x + z * z - L2 * L2 - L3 * L3) / (2.0 * L2 * L3)
+    reach = np.abs(D) <= 1.0 + REACH_TOL
+    D = np.clip(D, -1.0, 1.0)
+    s3_abs = np.sqrt(1.0 - D * D)
+    # elbow e: q3 = ±atan2(|s3|, D); atan2 is odd in its first argument, so both elbows
+    # come from one evaluation at (N, 2, 2).
+    q3 = np.arctan2(s3_abs, D)[..., None] * sgn                       # (N, 2, 2, 2)
+    beta = np.arctan2(L3 * s3_abs, L2 + L3 * D)[..., None] * sgn
+    q2 = np.arctan2(z, x)[..., None] - beta
+    q4 = q234[..., None] - q2 - q3
+
+    c1b, s1b = c1[:, :, None], s1[:, :, None]
+    za = a[:, 0, None, None] * s1b - a[:, 1, None, None] * c1b          # z1·a
+    xa = c234 * ar[:, :, None] + s234 * a[:, 2, None, None]             # x4·a
+    q5 = np.arctan2(xa, za)
+    nr = n[:, 0, None, None] * c1b + n[:, 1, None, None] * s1b
+    orr = o[:, 0, None, None] * c1b + o[:, 1, None, None] * s1b
+    q6 = np.arctan2(-s234 * nr + c234 * n[:, 2, None, None],
+                    -s234 * orr + c234 * o[:, 2, None, None])
+
+    # Wrap, check and clip each joint at its own (smaller) branch shape, then broadcast.
+    limits_lo, limits_hi = limits[:, 0], limits[:, 1]
+    Q = np.empty((N, 2, 2, 2, 6))
+    within = np.repeat(reach[..., None], 2, axis=-1)                  # (N, 2, 2, 2)
+    for j, qj in enumerate((q1[:, :, None, None], q2, q3, q4, q5[..., None], q6[..., None])):
+        qj = _wrap(qj)
+        lo, hi = limits_lo[j], limits_hi[j]
+        within &= (qj >= lo - LIMIT_TOL) & (qj <= hi + LIMIT_TOL)
+        Q[..., j] = np.clip(qj, lo, hi)
+    reachable = np.broadcast_to(reach[..., None], (N, 2, 2, 2)).reshape(N, 8)
+    return IKResult(q=Q.reshape(N, 8, 6), reachable=reachable, valid=within.reshape(N, 8))
+
+
+def _wrap_scalar(v: float) -> float:
+    return (v + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def ik(T: np.ndarray, lengths, limits, q_ref=None) -> tuple[np.ndarray, np.ndarray, str | None]:
+    """Closed-form IK of one pose, every solution within limits (SPEC §3).
+
+    A scalar twin of :func:`ik_batch` (same formulas, same branch order) that avoids
+    NumPy's per-call overhead for single poses; the tests hold the two equal.
+
+    T: (4, 4) hand pose, m; lengths (L1..L5), m; limits (6, 2) rad; q_ref: optional (6,)
+    reference, rad, used only in singular cases.
+    Returns ``(Q, branches, reason)``: Q (k, 6) rad with k <= 8 distinct solutions,
+    branches (k,) their branch indices, and ``None`` or the reason there is none
+    (see :class:`UnreachablePose`).
+    """
+    T = np.asarray(T, dtype=float)
+    if T.shape != (4, 4):
+        raise ValueError(f"ik expects one pose of shape (4, 4), got {T.shape}")
+    L1, L2, L3, L4, L5 = lengths
+    rows = T.tolist()
+    (nx, ox, ax, px), (ny, oy, ay, py), (nz, oz, az, pz) = rows[:3]
+    if not all(math.isfinite(v) for row in rows for v in row):
+        raise ValueError("pose contains NaN or infinite entries")
+    if max(abs(nx * nx + ny * ny + nz * nz - 1.0), abs(ox * ox + oy * oy + oz * oz - 1.0),
+           abs(nx * ox + ny * oy + nz * oz), abs(ny * oz - nz * oy - ax),
+           abs(nz * ox - nx * oz - ay), abs(nx * oy - ny * ox - az)) > 1e-6:
+        raise ValueError("pose rotation is not a proper rotation matrix "
+                         "(columns must be orthonormal with z = x × y)")
+    lim = limits.tolist() if isinstance(limits, np.ndarray) else limits
+    wx, wy, wz = px - L5 * ax, py - L5 * ay, pz - L5 * az
+    rho = math.hypot(wx, wy)
+    axis = rho < _AXIS_EPS
+    phi = (0.0 if q_ref is None else float(q_ref[0])) if axis else math.atan2(wy, wx)
+    h = wz - L1
+    sols: list[list[float]] = []
+    branches: list[int] = []
+    any_reach = False
+    for s in (0, 1):
+        q1 = phi + s * math.pi
+        c1, s1 = math.cos(q1), math.sin(q1)
+        rs = (wx * c1 + wy * s1) if axis else (rho if s == 0 else -rho)
+        ar = ax * c1 + ay * s1
+        if math.hypot(ar, az) < _WRIST_EPS:
+            q234_0 = (math.atan2(h, rs) if q_ref is None
+                      else float(q_ref[1]) + float(q_ref[2]) + float(q_ref[3]))
+        else:
+            q234_0 = math.atan2(az, ar)
+        za = ax * s1 - ay * c1
+        nr = nx * c1 + ny * s1
+        orr = ox * c1 + oy * s1
+        for f in (0, 1):
+            q234 = q234_0 + f * math.pi
+            c234, s234 = math.cos(q234), math.sin(q234)
+            x = rs - L4 * c234
+            z = h - L4 * s234
+            D = (x * x + z * z - L2 * L2 - L3 * L3) / (2.0 * L2 * L3)
+            if abs(D) > 1.0 + REACH_TOL:
+                continue
+            any_reach = True
+            D = min(1.0, max(-1.0, D))
+            s3a = math.sqrt(1.0 - D * D)
+            q5 = math.atan2(c234 * ar + s234 * az, za)
+            q6 = math.atan2(-s234 * nr + c234 * nz, -s234 * orr + c234 * oz)
+            base = math.atan2(z, x)
+            for e in (0, 1):
+                s3 = s3a if e == 0 else -s3a
+                q3 = math.atan2(s3, D)
+                q2 = base - math.atan2(L3 * s3, L2 + L3 * D)
+                q = [_wrap_scalar(v) for v in (q1, q2, q3, q234 - q2 - q3, q5, q6)]
+                ok = True
+                for j in range(6):
+                    lo, hi = lim[j]
+                    if q[j] < lo - LIMIT_TOL or q[j] > hi + LIMIT_TOL:
+                        ok = False
+                        break
+                    q[j] = min(hi, max(lo, q[j]))
+                if not ok or any(max(abs(u - v) for u, v in zip(q, prev)) < 1e-9 for prev in sols):
+                    continue
+                sols.append(q)
+                branches.append(4 * s + 2 * f + e)
+    reason = None
+    if not sols:
+        if any_reach:
+            reason = "joint_limits"
+        elif math.sqrt(px * px + py * py + (pz - L1) ** 2) <= L2 + L3 + L4 + L5:
+            reason = "orientation"
+        else:
+            reason = "out_of_reach"
+    return np.array(sols, dtype=float).reshape(-1, 6), np.array(branches, dtype=int), reason
+
+
+def select_closest(Q: np.ndarray, valid: np.ndarray, q_ref: np.ndarray):
+    """SPEC §3 selection rule: the valid solution minimising Σ_i (q_i − q_ref_i)².
+
+    Q: (..., 8, 6) rad; valid: (..., 8) bool; q_ref: (..., 6) rad.
+    Returns (index (...,) int, any_valid (...,) bool); index is 0 where none is valid.
+    """
+    cost = np.sum((np.asarray(Q) - np.asarray(q_ref)[..., None, :]) ** 2, axis=-1)
+    cost = np.where(valid, cost, np.inf)
+    return np.argmin(cost, axis=-1), np.any(valid, axis=-1)

@@ -1,0 +1,245 @@
+"""The 6R arm model (SPEC §1): DH table, joint limits, scale and gripper, from a YAML file.
+
+The DH *structure* is fixed (the closed-form IK depends on it); lengths, limits, scale and
+the simulator's dimensions are data. ``Arm6R.default()`` is the source's arm at 0.05 m per
+source unit.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from arm6r_gym import kinematics as kin
+from arm6r_gym.kinematics import UnreachablePose
+
+__all__ = ["Arm6R", "GripperSpec", "UnreachablePose", "default_config_path"]
+
+
+def default_config_path() -> Path:
+    """Path of the shipped ``configs/robot/default.yaml`` (package data)."""
+    return Path(str(resources.files("arm6r_gym.configs") / "robot" / "default.yaml"))
+
+
+@dataclass(frozen=True)
+class GripperSpec:
+    """Parallel two-finger gripper whose closing point is the hand frame H. Metres, N, m/s, kg."""
+
+    finger_length: float = 0.045
+    finger_width: float = 0.02
+    finger_thickness: float = 0.01
+    max_opening: float = 0.08
+    force: float = 25.0
+    speed: float = 0.25
+    mass: float = 0.02
+
+
+@dataclass(frozen=True, eq=False)
+class Arm6R:
+    """A 6R arm of the SPEC §1 structure.
+
+    lengths: (L1, L2, L3, L4, L5) in metres (already scaled); limits: (6, 2) rad;
+    max_velocity (rad/s), max_effort (N·m): per joint, for the simulator's motors.
+    """
+
+    lengths: tuple[float, float, float, float, float]
+    limits: np.ndarray
+    name: str = "arm6r"
+    scale: float = 1.0
+    max_velocity: tuple[float, ...] = (3.0,) * 6
+    max_effort: tuple[float, ...] = (50.0,) * 6
+    link_radius: float = 0.03
+    link_density: float = 600.0
+    gripper: GripperSpec = field(default_factory=GripperSpec)
+
+    # ---------------------------------------------------------------- construction
+    @classmethod
+    def default(cls) -> Arm6R:
+        """The source's arm (SPEC §1): L = 8.2, 7, 5, 3, 2 units at 0.05 m per unit."""
+        return cls.from_yaml(default_config_path())
+
+    @classmethod
+    def from_yaml(cls, path: str | Path) -> Arm6R:
+        """Load an arm from a YAML file like ``configs/robot/default.yaml``.
+
+        Raises ValueError naming the file, the key and the reason for an unknown key, a
+        wrong type, a non-positive length or a lower limit above its upper limit.
+        """
+        path = Path(path)
+        try:
+            data = yaml.safe_load(path.read_text())
+        except FileNotFoundError:
+            raise FileNotFoundError(f"{path}: robot config file not found") from None
+        except yaml.YAMLError as err:
+            raise ValueError(f"{path}: not valid YAML: {err}") from None
+        return cls.from_dict(data, source=str(path))
+
+    @classmethod
+    def from_dict(cls, data: Any, source: str = "<dict>") -> Arm6R:
+        """Build from the parsed YAML mapping; errors name ``source`` and the key."""
+        return _parse_config(data, source)
+
+    # ---------------------------------------------------------------- kinematics
+    @property
+    def reach(self) -> float:
+        """Largest distance from the shoulder to H, m."""
+        L1, L2, L3, L4, L5 = self.lengths
+        return L2 + L3 + L4 + L5
+
+    def fk(self, q) -> np.ndarray:
+        """Hand pose (SPEC §2). q: (..., 6) rad -> (..., 4, 4), m."""
+        return kin.fk(q, self.lengths)
+
+    def link_frames(self, q) -> np.ndarray:
+        """Base frame and each joint frame (SPEC §2). q: (..., 6) rad -> (..., 7, 4, 4)."""
+        return kin.link_frames(q, self.lengths)
+
+    def pose(self, x, y, z, roll, pitch, yaw) -> np.ndarray:
+        """4×4 pose from x, y, z (m) and roll, pitch, yaw (rad), SPEC §1 convention."""
+        return kin.pose_from_xyzrpy(x, y, z, roll, pitch, yaw)
+
+    @staticmethod
+    def xyzrpy(T) -> np.ndarray:
+        """Inverse of :meth:`pose`: (..., 4, 4) -> (..., 6) x, y, z, roll, pitch, yaw."""
+        return kin.xyzrpy_from_pose(T)
+
+    def ik(self, T, q_ref=None, return_branches: bool = False):
+        """Every joint solution of a pose within limits (SPEC §3).
+
+        T: (4, 4), m. Returns Q (k, 6) rad, k <= 8 (k = 0 when unreachable); with
+        ``return_branches`` also the (k,) branch indices (:data:`kinematics.BRANCH_NAMES`).
+        ``q_ref`` only settles the free joint in singular cases (see kinematics).
+        """
+        Q, branches, _ = kin.ik(T, self.lengths, self.limits, q_ref)
+        return (Q, branches) if return_branches else Q
+
+    def ik_batch(self, T, q_ref=None) -> tuple[np.ndarray, np.ndarray]:
+        """All 8 branches for a batch: T (N, 4, 4) -> Q (N, 8, 6) rad, valid (N, 8) bool."""
+        res = kin.ik_batch(T, self.lengths, self.limits, q_ref)
+        return res.q, res.valid
+
+    def ik_closest(self, T, q_ref, return_branch: bool = False):
+        """The solution with the least squared joint change from ``q_ref`` (SPEC §3).
+
+        T: (4, 4), m; q_ref: (6,) rad. Returns q (6,) rad (and its branch index with
+        ``return_branch``). Raises :class:`UnreachablePose` with the reason when there is
+        no solution within limits.
+        """
+        q_ref = np.asarray(q_ref, dtype=float)
+        if q_ref.shape != (6,) or not np.all(np.isfinite(q_ref)):
+            raise ValueError(f"q_ref must be 6 finite joint angles, got {q_ref!r}")
+        Q, branches, reason = kin.ik(T, self.lengths, self.limits, q_ref)
+        if reason is not None:
+            p = np.asarray(T)[:3, 3]
+            raise UnreachablePose(reason, f"hand position {np.round(p, 4).tolist()} m")
+        i = int(np.argmin(np.sum((Q - q_ref) ** 2, axis=1)))
+        return (Q[i], int(branches[i])) if return_branch else Q[i]
+
+    def within_limits(self, q, tol: float = kin.LIMIT_TOL) -> np.ndarray:
+        """(..., 6) rad -> (...,) bool: every joint inside its limits."""
+        q = np.asarray(q, dtype=float)
+        return np.all((q >= self.limits[:, 0] - tol) & (q <= self.limits[:, 1] + tol), axis=-1)
+
+
+# -------------------------------------------------------------------- config parsing
+
+_TOP_KEYS = {
+    "name", "scale", "lengths", "joint_limits_deg", "max_velocity", "max_effort",
+    "link_radius", "link_density", "gripper",
+}
+_LENGTH_KEYS = ("L1", "L2", "L3", "L4", "L5")
+
+
+def _fail(source: str, key: str, reason: str):
+    raise ValueError(f"{source}: key '{key}': {reason}")
+
+
+def _number(source, key, value, positive=True) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        _fail(source, key, f"expected a number, got {type(value).__name__} {value!r}")
+    value = float(value)
+    if not np.isfinite(value):
+        _fail(source, key, f"must be finite, got {value}")
+    if positive and value <= 0:
+        _fail(source, key, f"must be positive, got {value}")
+    return value
+
+
+def _vector(source, key, value, n=6) -> tuple[float, ...]:
+    if not isinstance(value, list) or len(value) != n:
+        _fail(source, key, f"expected a list of {n} numbers, got {value!r}")
+    return tuple(_number(source, f"{key}[{i}]", v) for i, v in enumerate(value))
+
+
+def _parse_lengths(source: str, raw: Any, scale: float) -> tuple[float, ...]:
+    if not isinstance(raw, dict):
+        _fail(source, "lengths", f"expected a mapping L1..L5, got {raw!r}")
+    for key in raw:
+        if key not in _LENGTH_KEYS:
+            _fail(source, f"lengths.{key}", "unknown key (known: L1, L2, L3, L4, L5)")
+    lengths = []
+    for key in _LENGTH_KEYS:
+        if key not in raw:
+            _fail(source, f"lengths.{key}", "missing")
+        lengths.append(scale * _number(source, f"lengths.{key}", raw[key]))
+    return tuple(lengths)
+
+
+def _parse_limits(source: str, raw: Any) -> np.ndarray:
+    if not isinstance(raw, list) or len(raw) != 6:
+        _fail(source, "joint_limits_deg", f"expected 6 [lower, upper] pairs, got {raw!r}")
+    limits = np.zeros((6, 2))
+    for i, pair in enumerate(raw):
+        key = f"joint_limits_deg[{i}]"
+        if not isinstance(pair, list) or len(pair) != 2:
+            _fail(source, key, f"expected [lower, upper], got {pair!r}")
+        lo, hi = (_number(source, key, v, positive=False) for v in pair)
+        if lo > hi:
+            _fail(source, key, f"lower limit {lo} is above upper limit {hi}")
+        if lo < -180 or hi > 180:
+            _fail(source, key, f"limits must lie in [-180, 180] degrees, got [{lo}, {hi}]")
+        limits[i] = np.radians([lo, hi])
+    limits.setflags(write=False)
+    return limits
+
+
+def _parse_gripper(source: str, raw: Any) -> GripperSpec:
+    if not isinstance(raw, dict):
+        _fail(source, "gripper", f"expected a mapping, got {raw!r}")
+    known = GripperSpec.__dataclass_fields__
+    for key in raw:
+        if key not in known:
+            _fail(source, f"gripper.{key}", f"unknown key (known: {', '.join(known)})")
+    return GripperSpec(**{k: _number(source, f"gripper.{k}", v) for k, v in raw.items()})
+
+
+def _parse_config(data: Any, source: str) -> Arm6R:
+    if not isinstance(data, dict):
+        raise ValueError(f"{source}: expected a mapping at the top level, got {type(data).__name__}")
+    for key in data:
+        if key not in _TOP_KEYS:
+            _fail(source, key, f"unknown key (known: {', '.join(sorted(_TOP_KEYS))})")
+    for key in ("scale", "lengths", "joint_limits_deg"):
+        if key not in data:
+            _fail(source, key, "missing")
+    name = data.get("name", "arm6r")
+    if not isinstance(name, str):
+        _fail(source, "name", f"expected a string, got {name!r}")
+    scale = _number(source, "scale", data["scale"])
+    kwargs: dict[str, Any] = {}
+    for key in ("max_velocity", "max_effort"):
+        if key in data:
+            kwargs[key] = _vector(source, key, data[key])
+    for key in ("link_radius", "link_density"):
+        if key in data:
+            kwargs[key] = _number(source, key, data[key])
+    if "gripper" in data:
+        kwargs["gripper"] = _parse_gripper(source, data["gripper"])
+    return Arm6R(lengths=_parse_lengths(source, data["lengths"], scale),
+                 limits=_parse_limits(source, data["joint_limits_deg"]),
+                 name=name, scale=scale, **kwargs)
