@@ -1,0 +1,6 @@
+"""PyBullet facade: a URDF generated from an Arm6R, and the world of the arm and the ball."""
+
+from arm6r_gym.sim.urdf import build_urdf
+from arm6r_gym.sim.world import ExecutionStats, Simulator
+
+__all__ = ["ExecutionStats", "Simulator", "build_urdf"]

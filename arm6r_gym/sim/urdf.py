@@ -1,0 +1,144 @@
+"""A URDF generated from an :class:`Arm6R` at run time, so the simulated arm cannot drift
+from the DH model.
+
+Frames: the URDF frame of link ``i`` (i = 1..6) is the DH frame ``i-1`` turned by ``q_i``
+about its z axis; joint ``i+1`` then sits at ``Trans_z(d_i) · Trans_x(a_i) · Rot_x(alpha_i)``
+in link ``i``'s frame. A fixed joint puts the link ``hand`` exactly at the DH hand frame
+H = frame 6. Two prismatic fingers slide along ±y_H; their pads are centred on H, so the
+gripper closes on H.
+
+Links are cylinders in the proportions of the source's drawing (a column of length L1, arm
+links of L2, L3, L4, a short wrist and a hand link up to the palm), with masses and inertias
+of solid cylinders of the configured density.
+"""
+
+from __future__ import annotations
+
+import math
+
+from arm6r_gym.kinematics import ALPHA
+from arm6r_gym.robot import Arm6R
+
+__all__ = ["ARM_JOINTS", "FINGER_JOINTS", "HAND_LINK", "build_urdf", "finger_pad_offset"]
+
+ARM_JOINTS = tuple(f"joint{i}" for i in range(1, 7))
+FINGER_JOINTS = ("finger_left_joint", "finger_right_joint")
+HAND_LINK = "hand"
+
+
+def _cylinder_inertia(m: float, r: float, length: float) -> tuple[float, float, float]:
+    """Principal moments (about x, y, z) of a solid cylinder along z."""
+    side = m * (3 * r * r + length * length) / 12.0
+    return side, side, 0.5 * m * r * r
+
+
+def _box_inertia(m, sx, sy, sz):
+    return (m * (sy * sy + sz * sz) / 12.0, m * (sx * sx + sz * sz) / 12.0,
+            m * (sx * sx + sy * sy) / 12.0)
+
+
+def _inertial(mass, xyz, rpy, moments) -> str:
+    ixx, iyy, izz = moments
+    return (f'<inertial><origin xyz="{xyz}" rpy="{rpy}"/><mass value="{mass:.6g}"/>'
+            f'<inertia ixx="{ixx:.6g}" ixy="0" ixz="0" iyy="{iyy:.6g}" iyz="0" izz="{izz:.6g}"/>'
+            f"</inertial>")
+
+
+def _cylinder_link(name, radius, length, axis, density, color, min_length=1e-3) -> str:
+    """A link drawn as a cylinder from its origin along +axis ('x' or 'z')."""
+    length = max(length, min_length)
+    if axis == "x":
+        xyz, rpy = f"{length / 2:.6g} 0 0", f"0 {math.pi / 2:.9g} 0"
+    else:
+        xyz, rpy = f"0 0 {length / 2:.6g}", "0 0 0"
+    mass = density * math.pi * radius * radius * length
+    geom = f'<geometry><cylinder radius="{radius:.6g}" length="{length:.6g}"/></geometry>'
+    origin = f'<origin xyz="{xyz}" rpy="{rpy}"/>'
+    return (f'<link name="{name}">'
+            f"{_inertial(mass, xyz, rpy, _cylinder_inertia(mass, radius, length))}"
+            f'<visual>{origin}{geom}<material name="{name}_mat"><color rgba="{color}"/></material></visual>'
+            f"<collision>{origin}{geom}</collision></link>")
+
+
+def finger_pad_offset(arm: Arm6R) -> float:
+    """Distance (m) along the finger joint axis from the joint position to the pad's centre."""
+    return arm.gripper.finger_thickness / 2
+
+
+def build_urdf(arm: Arm6R) -> str:
+    """URDF text of the arm, its gripper and a fixed ``hand`` link at H (module docstring)."""
+    L1, L2, L3, L4, L5 = arm.lengths
+    d = (L1, 0.0, 0.0, 0.0, 0.0, L5)
+    a = (0.0, L2, L3, L4, 0.0, 0.0)
+    r = arm.link_radius
+    rho = arm.link_density
+    g = arm.gripper
+    palm_thickness = 0.01
+    palm_z = L5 - g.finger_length / 2 - palm_thickness      # palm's lower face meets the fingers
+    grey, orange, dark = "0.75 0.75 0.78 1", "0.95 0.55 0.15 1", "0.25 0.25 0.28 1"
+
+    parts = ['<?xml version="1.0"?>', f'<robot name="{arm.name}">']
+    parts.append(
+        f'<link name="base">{_inertial(5.0, "0 0 0.01", "0 0 0", (0.05, 0.05, 0.09))}'
+        f'<visual><origin xyz="0 0 0.01"/><geometry><cylinder radius="{2.2 * r:.6g}" length="0.02"/>'
+        f'</geometry><material name="base_mat"><color rgba="{dark}"/></material></visual></link>')
+    links = [
+        _cylinder_link("link1", 1.2 * r, L1, "z", rho, grey),
+        _cylinder_link("link2", r, L2, "x", rho, orange),
+        _cylinder_link("link3", 0.85 * r, L3, "x", rho, grey),
+        _cylinder_link("link4", 0.7 * r, L4, "x", rho, orange),
+        # wrist: a short cylinder about joint 5's axis region, mostly for looks
+        _cylinder_link("link5", 0.7 * r, 0.6 * r, "z", rho, dark),
+        _cylinder_link("link6", 0.5 * r, palm_z, "z", rho, grey),
+    ]
+    parent = "base"
+    for i in range(6):
+        lo, hi = arm.limits[i]
+        if i == 0:
+            xyz, rpy = "0 0 0", "0 0 0"
+        else:
+            # fixed part of A_i (previous row of the DH table), in the parent link frame
+            xyz = f"{a[i - 1]:.9g} 0 {d[i - 1]:.9g}"
+            rpy = f"{ALPHA[i - 1]:.12g} 0 0"
+        parts.append(links[i])
+        parts.append(
+            f'<joint name="{ARM_JOINTS[i]}" type="revolute"><parent link="{parent}"/>'
+            f'<child link="link{i + 1}"/><origin xyz="{xyz}" rpy="{rpy}"/><axis xyz="0 0 1"/>'
+            f'<limit lower="{lo:.12g}" upper="{hi:.12g}" effort="{arm.max_effort[i]:.6g}" '
+            f'velocity="{arm.max_velocity[i]:.6g}"/><dynamics damping="0.05" friction="0"/></joint>')
+        parent = f"link{i + 1}"
+
+    # palm plate and the hand frame H (fixed): Trans_z(L5) from link6's frame (A_6 with q6 = 0)
+    palm_w = g.max_opening + 2 * g.finger_thickness
+    palm_mass = 0.05
+    palm_xyz = f"0 0 {palm_z + palm_thickness / 2:.6g}"
+    palm_geom = (f'<geometry><box size="{g.finger_width:.6g} {palm_w:.6g} {palm_thickness:.6g}"/>'
+                 f"</geometry>")
+    parts.append(
+        f'<link name="palm">{_inertial(palm_mass, palm_xyz, "0 0 0", _box_inertia(palm_mass, g.finger_width, palm_w, palm_thickness))}'
+        f'<visual><origin xyz="{palm_xyz}"/>{palm_geom}<material name="palm_mat"><color rgba="{dark}"/>'
+        f'</material></visual><collision><origin xyz="{palm_xyz}"/>{palm_geom}</collision></link>'
+        '<joint name="palm_joint" type="fixed"><parent link="link6"/><child link="palm"/>'
+        '<origin xyz="0 0 0"/></joint>')
+    parts.append(
+        f'<link name="{HAND_LINK}">{_inertial(1e-3, "0 0 0", "0 0 0", (1e-7, 1e-7, 1e-7))}</link>'
+        f'<joint name="hand_joint" type="fixed"><parent link="link6"/><child link="{HAND_LINK}"/>'
+        f'<origin xyz="0 0 {L5:.9g}"/></joint>')
+
+    # fingers: prismatic along +y_H (left) and -y_H (right); joint value = half the gap
+    half = g.max_opening / 2
+    size = f"{g.finger_width:.6g} {g.finger_thickness:.6g} {g.finger_length:.6g}"
+    for name, joint, sign in (("finger_left", FINGER_JOINTS[0], 1), ("finger_right", FINGER_JOINTS[1], -1)):
+        xyz = f"0 {sign * finger_pad_offset(arm):.6g} 0"
+        geom = f'<geometry><box size="{size}"/></geometry>'
+        parts.append(
+            f'<link name="{name}">'
+            f'{_inertial(g.mass, xyz, "0 0 0", _box_inertia(g.mass, g.finger_width, g.finger_thickness, g.finger_length))}'
+            f'<visual><origin xyz="{xyz}"/>{geom}<material name="{name}_mat"><color rgba="{dark}"/>'
+            f'</material></visual><collision><origin xyz="{xyz}"/>{geom}</collision></link>'
+            f'<joint name="{joint}" type="prismatic"><parent link="{HAND_LINK}"/><child link="{name}"/>'
+            f'<origin xyz="0 0 0"/><axis xyz="0 {sign} 0"/>'
+            f'<limit lower="0" upper="{half:.6g}" effort="{g.force:.6g}" velocity="{g.speed:.6g}"/>'
+            '<dynamics damping="0.1"/></joint>')
+    parts.append("</robot>")
+    return "\n".join(parts)

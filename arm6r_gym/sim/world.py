@@ -1,0 +1,308 @@
+"""The PyBullet world of the arm and the ball, behind one facade that owns its own client.
+
+Never the global ``pybullet`` module: every call goes through this object's
+``BulletClient``, so two worlds in one process never share state (STYLE.md).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import sys
+import tempfile
+from dataclasses import dataclass, field
+
+import numpy as np
+import pybullet
+from pybullet_utils.bullet_client import BulletClient
+
+from arm6r_gym.robot import Arm6R
+from arm6r_gym.sim.urdf import ARM_JOINTS, FINGER_JOINTS, HAND_LINK, build_urdf
+from arm6r_gym.trajectory import Trajectory
+
+__all__ = ["ExecutionStats", "Simulator"]
+
+
+@dataclass
+class ExecutionStats:
+    """What executing a trajectory did, measured in the physics.
+
+    sim_time: simulated seconds; rms_tracking_error / max_tracking_error: joint error
+    between the plan and the measured joints at every control period, rad;
+    torques: (S, 6) applied joint torques at every physics step (only with
+    ``record_torques``), N·m; qd: (S, 6) measured joint velocities at those steps, rad/s.
+    """
+
+    sim_time: float = 0.0
+    rms_tracking_error: float = 0.0
+    max_tracking_error: float = 0.0
+    torques: np.ndarray = field(default_factory=lambda: np.zeros((0, 6)))
+    qd: np.ndarray = field(default_factory=lambda: np.zeros((0, 6)))
+
+
+class Simulator:
+    """Arm, gripper, floor and ball in one PyBullet world.
+
+    arm: the :class:`Arm6R` to build (its URDF is generated); gui: open the PyBullet GUI
+    instead of DIRECT; physics_hz: physics rate (240 Hz); control_period: setpoint period
+    of the joint PD controllers, s; ball_radius (m), ball_mass (kg).
+
+    The joints run PyBullet's PD position motors (``POSITION_CONTROL`` with position and
+    velocity setpoints, gains ``kp``/``kd``, torque capped at the arm's ``max_effort``).
+    """
+
+    def __init__(self, arm: Arm6R, gui: bool = False, physics_hz: float = 240.0,
+                 control_period: float = 0.05, ball_radius: float = 0.025,
+                 ball_mass: float = 0.05, kp: float = 0.1, kd: float = 1.0,
+                 solver_iterations: int = 50):
+        n_sub = control_period * physics_hz
+        if abs(n_sub - round(n_sub)) > 1e-9 or round(n_sub) < 1:
+            raise ValueError(f"control_period {control_period} s must be a whole number of "
+                             f"physics steps at {physics_hz} Hz")
+        self.arm = arm
+        self.physics_dt = 1.0 / physics_hz
+        self.control_period = control_period
+        self.substeps = int(round(n_sub))
+        self.ball_radius = ball_radius
+        self.kp, self.kd = kp, kd
+        self.gui = gui
+        self._closed = False
+        if gui and sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
+            raise RuntimeError("the PyBullet GUI (render_mode='human', arm6r gui) needs a display: "
+                               "set DISPLAY, e.g. run under `xvfb-run -a`")
+        self.client = BulletClient(connection_mode=pybullet.GUI if gui else pybullet.DIRECT)
+        c = self.client
+        c.setTimeStep(self.physics_dt)
+        c.setGravity(0, 0, -9.81)
+        c.setPhysicsEngineParameter(numSolverIterations=solver_iterations, deterministicOverlappingPairs=1)
+        with self.no_rendering():
+            self._build(ball_mass)
+        self.time = 0.0
+
+    # ------------------------------------------------------------------ building
+    def _build(self, ball_mass: float) -> None:
+        c = self.client
+        plane_col = c.createCollisionShape(pybullet.GEOM_PLANE)
+        plane_vis = c.createVisualShape(pybullet.GEOM_BOX, halfExtents=[1.0, 1.0, 0.001],
+                                        rgbaColor=[0.86, 0.86, 0.82, 1], visualFramePosition=[0, 0, -0.001])
+        self.floor = c.createMultiBody(0, plane_col, plane_vis)
+        c.changeDynamics(self.floor, -1, lateralFriction=1.0)
+        fd, path = tempfile.mkstemp(suffix=".urdf", prefix="arm6r_")
+        try:
+            with os.fdopen(fd, "w") as f:
+                f.write(build_urdf(self.arm))
+            self.robot = c.loadURDF(path, useFixedBase=True,
+                                    flags=pybullet.URDF_USE_INERTIA_FROM_FILE)
+        finally:
+            os.unlink(path)
+        names = {}
+        for j in range(c.getNumJoints(self.robot)):
+            info = c.getJointInfo(self.robot, j)
+            names[info[1].decode()] = j
+            names["link:" + info[12].decode()] = j
+        self.joint_ids = [names[n] for n in ARM_JOINTS]
+        self.finger_ids = [names[n] for n in FINGER_JOINTS]
+        self.hand_link = names["link:" + HAND_LINK]
+        self.link_ids = [names[f"link:link{i}"] for i in range(1, 7)]
+        for j in self.finger_ids:
+            c.changeDynamics(self.robot, j, lateralFriction=1.5, spinningFriction=0.01)
+        for j in range(-1, c.getNumJoints(self.robot)):
+            c.changeDynamics(self.robot, j, linearDamping=0.0, angularDamping=0.0)
+        r = self.ball_radius
+        ball_col = c.createCollisionShape(pybullet.GEOM_SPHERE, radius=r)
+        ball_vis = c.createVisualShape(pybullet.GEOM_SPHERE, radius=r, rgbaColor=[0.85, 0.1, 0.1, 1])
+        self.ball = c.createMultiBody(ball_mass, ball_col, ball_vis, basePosition=[0.5, 0, r])
+        c.changeDynamics(self.ball, -1, lateralFriction=1.0, rollingFriction=1e-4,
+                         spinningFriction=1e-3, restitution=0.0)
+        self._finger_target = self.arm.gripper.max_opening / 2
+
+    @contextlib.contextmanager
+    def no_rendering(self):
+        """Pause GUI rendering while a scene is built or reset."""
+        if self.gui:
+            self.client.configureDebugVisualizer(pybullet.COV_ENABLE_RENDERING, 0)
+        try:
+            yield
+        finally:
+            if self.gui:
+                self.client.configureDebugVisualizer(pybullet.COV_ENABLE_RENDERING, 1)
+
+    # ------------------------------------------------------------------ state
+    def reset(self, q: np.ndarray, opening: float | None = None, ball_position=None) -> None:
+        """Teleport the arm to joints q (rad) and the gripper to ``opening`` (m, default fully
+        open), hold them there, and place the ball (m) at rest."""
+        c = self.client
+        q = np.asarray(q, dtype=float)
+        opening = self.arm.gripper.max_opening if opening is None else opening
+        for j, qi in zip(self.joint_ids, q):
+            c.resetJointState(self.robot, j, float(qi), 0.0)
+        for j in self.finger_ids:
+            c.resetJointState(self.robot, j, opening / 2, 0.0)
+        self.set_joint_targets(q, np.zeros(6))
+        self.set_gripper(opening)
+        if ball_position is not None:
+            c.resetBasePositionAndOrientation(self.ball, list(map(float, ball_position)), [0, 0, 0, 1])
+            c.resetBaseVelocity(self.ball, [0, 0, 0], [0, 0, 0])
+        self.time = 0.0
+
+    def save_state(self) -> int:
+        """Snapshot of the whole world (PyBullet ``saveState``); returns its id."""
+        return self.client.saveState()
+
+    def restore_state(self, state_id: int) -> None:
+        """Return to a snapshot made by :meth:`save_state` (motor targets are not part of it)."""
+        self.client.restoreState(stateId=state_id)
+
+    def joint_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """Measured arm joints (6,) rad and velocities (6,) rad/s."""
+        states = self.client.getJointStates(self.robot, self.joint_ids)
+        return (np.array([s[0] for s in states]), np.array([s[1] for s in states]))
+
+    def joint_torques(self) -> np.ndarray:
+        """Torques (6,) N·m the motors applied in the last physics step."""
+        return np.array([s[3] for s in self.client.getJointStates(self.robot, self.joint_ids)])
+
+    @property
+    def gripper_target(self) -> float:
+        """The gap (m) the fingers are being driven to."""
+        return 2.0 * self._finger_target
+
+    def gripper_opening(self) -> float:
+        """Gap between the finger pads, m."""
+        states = self.client.getJointStates(self.robot, self.finger_ids)
+        return float(states[0][0] + states[1][0])
+
+    def link_pose(self, link: int) -> tuple[np.ndarray, np.ndarray]:
+        """URDF frame of a link: position (3,) m and quaternion (x, y, z, w)."""
+        s = self.client.getLinkState(self.robot, link, computeForwardKinematics=True)
+        return np.array(s[4]), np.array(s[5])
+
+    def link_matrix(self, link: int) -> np.ndarray:
+        """URDF frame of a link as a 4×4 matrix."""
+        pos, quat = self.link_pose(link)
+        T = np.eye(4)
+        T[:3, :3] = np.array(self.client.getMatrixFromQuaternion(quat)).reshape(3, 3)
+        T[:3, 3] = pos
+        return T
+
+    def hand_pose(self) -> np.ndarray:
+        """The hand frame H as a 4×4 matrix (m)."""
+        return self.link_matrix(self.hand_link)
+
+    def ball_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """Ball position (3,) m and linear velocity (3,) m/s."""
+        pos, _ = self.client.getBasePositionAndOrientation(self.ball)
+        vel, _ = self.client.getBaseVelocity(self.ball)
+        return np.array(pos), np.array(vel)
+
+    def ball_touches_fingers(self) -> bool:
+        """Both finger pads are in contact with the ball."""
+        c = self.client
+        return all(len(c.getContactPoints(self.robot, self.ball, j, -1)) > 0 for j in self.finger_ids)
+
+    # ------------------------------------------------------------------ control
+    def set_joint_targets(self, q: np.ndarray, qd: np.ndarray | None = None) -> None:
+        """New PD setpoints for the six arm joints: position (rad) and velocity (rad/s)."""
+        qd = np.zeros(6) if qd is None else qd
+        self.client.setJointMotorControlArray(
+            self.robot, self.joint_ids, pybullet.POSITION_CONTROL,
+            targetPositions=list(map(float, q)), targetVelocities=list(map(float, qd)),
+            positionGains=[self.kp] * 6, velocityGains=[self.kd] * 6,
+            forces=list(self.arm.max_effort))
+
+    def set_gripper(self, opening: float) -> None:
+        """Drive the fingers towards a gap of ``opening`` m at the configured speed and force."""
+        g = self.arm.gripper
+        target = float(np.clip(opening, 0.0, g.max_opening)) / 2
+        self._finger_target = target
+        for j in self.finger_ids:
+            self.client.setJointMotorControl2(self.robot, j, pybullet.POSITION_CONTROL,
+                                              targetPosition=target, force=g.force,
+                                              maxVelocity=g.speed, positionGain=0.3, velocityGain=1.0)
+
+    def step(self, n: int = 1) -> None:
+        """Advance the physics by n steps of 1/physics_hz s."""
+        step = self.client.stepSimulation
+        for _ in range(n):
+            step()
+        self.time += n * self.physics_dt
+
+    def hold(self, duration: float) -> float:
+        """Keep the current setpoints for ``duration`` s (whole control periods); returns the
+        simulated time it took."""
+        periods = max(1, int(round(duration / self.control_period)))
+        self.step(periods * self.substeps)
+        return periods * self.control_period
+
+    def grip(self, opening: float, duration: float) -> float:
+        """Move the fingers towards ``opening`` (m) and wait ``duration`` s; returns sim time."""
+        self.set_gripper(opening)
+        return self.hold(duration)
+
+    def execute(self, traj: Trajectory, record_torques: bool = False, settle: float = 0.0) -> ExecutionStats:
+        """Track a joint trajectory with the PD controllers.
+
+        Every control period k the setpoint is the plan at the end of that period,
+        ``(q, qd)(t0 + (k + 1)·T_c)``: the motors aim where the plan will be when the next
+        setpoint arrives. Tracking error is measured against the plan at the same instants.
+        ``settle`` adds time at the final setpoint. The fingers keep their last command.
+        """
+        t0 = traj.times[0]
+        periods = int(np.ceil(traj.duration / self.control_period - 1e-9))
+        extra = int(round(settle / self.control_period))
+        t_set = t0 + self.control_period * np.arange(1, periods + extra + 1)
+        q_set, qd_set, _ = traj.at(t_set)
+        errors = np.empty((len(t_set), 6))
+        torques, velocities = [], []
+        for k in range(len(t_set)):
+            self.set_joint_targets(q_set[k], qd_set[k])
+            if record_torques:
+                for _ in range(self.substeps):
+                    self.client.stepSimulation()
+                    states = self.client.getJointStates(self.robot, self.joint_ids)
+                    torques.append([s[3] for s in states])
+                    velocities.append([s[1] for s in states])
+                self.time += self.substeps * self.physics_dt
+            else:
+                self.step(self.substeps)
+            errors[k] = self.joint_state()[0] - q_set[k]
+        sq = np.sum(errors**2, axis=1)
+        return ExecutionStats(
+            sim_time=len(t_set) * self.control_period,
+            rms_tracking_error=float(np.sqrt(np.mean(sq / 6))) if len(sq) else 0.0,
+            max_tracking_error=float(np.abs(errors).max()) if len(sq) else 0.0,
+            torques=np.array(torques).reshape(-1, 6), qd=np.array(velocities).reshape(-1, 6))
+
+    # ------------------------------------------------------------------ rendering
+    def render(self, width: int = 480, height: int = 360, target=(0.35, 0.0, 0.2),
+               distance: float = 1.25, yaw: float = 50.0, pitch: float = -25.0) -> np.ndarray:
+        """An RGB image (height, width, 3) uint8 from PyBullet's TinyRenderer (works headless)."""
+        c = self.client
+        view = c.computeViewMatrixFromYawPitchRoll(list(target), distance, yaw, pitch, 0, 2)
+        proj = c.computeProjectionMatrixFOV(50, width / height, 0.05, 5.0)
+        _, _, rgba, _, _ = c.getCameraImage(width, height, view, proj,
+                                            renderer=pybullet.ER_TINY_RENDERER)
+        return np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[..., :3]
+
+    def draw_path(self, points: np.ndarray, color=(0.1, 0.4, 0.9), width: float = 2.0) -> list[int]:
+        """Draw a polyline (N, 3) m in the GUI (debug lines); returns their ids."""
+        return [self.client.addUserDebugLine(list(a), list(b), list(color), width)
+                for a, b in zip(points[:-1], points[1:])]
+
+    # ------------------------------------------------------------------ life cycle
+    def close(self) -> None:
+        """Disconnect; calling it again does nothing."""
+        if not self._closed:
+            self._closed = True
+            with contextlib.suppress(pybullet.error):
+                self.client.disconnect()
+
+    def __enter__(self) -> Simulator:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __del__(self):
+        with contextlib.suppress(Exception):
+            self.close()

@@ -1,0 +1,258 @@
+"""Action modes: how an action in [-1, 1]^n becomes motion of the arm.
+
+Every mode has a Box(-1, 1) space, a table of what each entry means (``TABLE``, quoted in
+the env docstring and the README) and ``apply(action, robot) -> info``. Actions arrive
+already clipped to [-1, 1] by the environment.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import time
+
+import numpy as np
+from gymnasium import spaces
+
+from arm6r_gym.kinematics import UnreachablePose, pose_from_xyzrpy
+
+from arm6r_gym.envs.robot import MoveResult, Robot
+
+__all__ = ["ACTION_MODES", "ActionMode", "EEDelta", "JointDelta", "ViaPoint", "ViaSequence", "Workspace"]
+
+
+@dataclass(frozen=True)
+class Workspace:
+    """Axis-aligned box for via-point positions, base frame, m."""
+
+    low: tuple[float, float, float] = (0.25, -0.45, 0.0)
+    high: tuple[float, float, float] = (0.65, 0.45, 0.30)
+
+    def to_world(self, u: np.ndarray) -> np.ndarray:
+        lo, hi = np.asarray(self.low), np.asarray(self.high)
+        return lo + (np.asarray(u) + 1.0) * 0.5 * (hi - lo)
+
+    def to_action(self, p: np.ndarray) -> np.ndarray:
+        lo, hi = np.asarray(self.low), np.asarray(self.high)
+        return 2.0 * (np.asarray(p) - lo) / (hi - lo) - 1.0
+
+    def clip(self, p: np.ndarray) -> np.ndarray:
+        return np.clip(p, self.low, self.high)
+
+
+def _move_info(res: MoveResult) -> dict:
+    return {
+        "ik_failed": res.ik_failed,
+        "ik_reason": res.ik_reason,
+        "ik_branch": res.branches[-1] if res.branches else -1,
+        "planning_time": res.planning_time,
+        "sim_time": res.sim_time,
+        "peak_joint_velocity": res.peak_velocity,
+        "peak_joint_acceleration": res.peak_acceleration,
+        "peak_joint_jerk": res.peak_jerk,
+        "tracking_error": res.tracking_error,
+    }
+
+
+class ActionMode:
+    """Base class: ``space``, ``apply``; ``one_shot`` modes end the episode after one step."""
+
+    name = ""
+    one_shot = False
+    TABLE = ""
+    space: spaces.Box
+
+    def apply(self, action: np.ndarray, robot: Robot) -> dict:
+        raise NotImplementedError
+
+
+class ViaPoint(ActionMode):
+    """One via-point (gripper pose) per step; rest-to-rest cubic/quintic segment; then the
+    gripper acts."""
+
+    name = "ViaPoint"
+    TABLE = """\
+| index | meaning (`frame="world"`, `orientation="top_down"`) | maps [-1, 1] to |
+|---|---|---|
+| 0-2 | hand position x, y, z | the workspace box, x 0.25-0.65, y -0.45-0.45, z 0-0.30 m (`frame="hand"`: a step of ±0.10 m from the current hand position; the orientation stays absolute) |
+| 3 | yaw of a downward-pointing hand | ±π rad (`orientation="full"`: indices 3-5 are roll ±π, pitch ±π/2, yaw ±π) |
+| next | gripper | > 0 close, ≤ 0 open, after the motion |
+| last (`variable_duration=True`) | segment duration | 0.5-2.0 s (else fixed `duration`, 1.0 s) |"""
+
+    def __init__(self, frame: str = "world", orientation: str = "top_down",
+                 variable_duration: bool = False, duration: float = 1.0,
+                 workspace: Workspace | None = None, max_delta: float = 0.10,
+                 gripper_time: float = 0.4, settle: float = 0.1):
+        if frame not in ("world", "hand"):
+            raise ValueError(f"frame must be 'world' or 'hand', got {frame!r}")
+        if orientation not in ("top_down", "full"):
+            raise ValueError(f"orientation must be 'top_down' or 'full', got {orientation!r}")
+        if not duration > 0:
+            raise ValueError(f"duration must be positive, got {duration!r}")
+        self.frame, self.orientation = frame, orientation
+        self.variable_duration = variable_duration
+        self.duration, self.max_delta = duration, max_delta
+        self.gripper_time, self.settle = gripper_time, settle
+        self.workspace = workspace or Workspace()
+        n = 3 + (1 if orientation == "top_down" else 3) + 1 + (1 if variable_duration else 0)
+        self.space = spaces.Box(-1.0, 1.0, shape=(n,), dtype=np.float32)
+
+    def decode(self, action: np.ndarray, hand_pose: np.ndarray) -> tuple[np.ndarray, bool, float]:
+        """(4×4 target pose, close gripper?, duration s) from an action."""
+        a = np.asarray(action, dtype=float)
+        if self.frame == "world":
+            p = self.workspace.to_world(a[:3])
+        else:
+            p = hand_pose[:3, 3] + self.max_delta * a[:3]
+        if self.orientation == "top_down":
+            rpy = (np.pi, 0.0, np.pi * a[3])
+            k = 4
+        else:
+            rpy = (np.pi * a[3], 0.5 * np.pi * a[4], np.pi * a[5])
+            k = 6
+        close = bool(a[k] > 0)
+        duration = 0.5 + 0.75 * (a[k + 1] + 1.0) if self.variable_duration else self.duration
+        return pose_from_xyzrpy(*p, *rpy), close, float(duration)
+
+    def encode(self, position, yaw: float, close: bool, duration: float | None = None) -> np.ndarray:
+        """The action that asks for a top-down, world-frame via-point (for scripted policies)."""
+        if self.frame != "world" or self.orientation != "top_down":
+            raise ValueError("encode() supports frame='world', orientation='top_down'")
+        yaw = (yaw + np.pi) % (2 * np.pi) - np.pi
+        a = [*self.workspace.to_action(position), yaw / np.pi, 1.0 if close else -1.0]
+        if self.variable_duration:
+            a.append((duration or self.duration) / 0.75 - 0.5 / 0.75 - 1.0)
+        return np.clip(np.array(a, dtype=np.float32), -1, 1)
+
+    def apply(self, action, robot):
+        T, close, duration = self.decode(action, robot.hand_pose())
+        res = robot.move_through([T], [duration], via_rule="rest", settle=self.settle)
+        info = _move_info(res)
+        if not res.ik_failed:
+            was_closed = robot.sim.gripper_target < 1e-6
+            robot.set_gripper(close)
+            if close != was_closed:
+                info["sim_time"] += robot.hold(self.gripper_time)
+        return info
+
+
+class ViaSequence(ActionMode):
+    """The source's ball-grasp path in one decision: K via-points with their times, planned
+    through all points at once (SPEC §4 via-point rule), then close, lift, done."""
+
+    name = "ViaSequence"
+    one_shot = True
+    TABLE = """\
+| index | meaning (K via-points, default 3: via-point 1, via-point 2, grasp pose) | maps [-1, 1] to |
+|---|---|---|
+| 4k+0 … 4k+2 | position of via-point k | the workspace box (as ViaPoint, `frame="world"`) |
+| 4k+3 | yaw of via-point k (hand pointing down) | ±π rad |
+| 4K+k | duration of segment k (arrival time of via-point k minus the previous one) | 0.5-1.5 s |
+| then | the gripper closes (0.4 s), the hand lifts `lift_height` (1 s), the episode ends | |"""
+
+    def __init__(self, n_points: int = 3, workspace: Workspace | None = None,
+                 lift_height: float = 0.10, gripper_time: float = 0.4, lift_time: float = 1.0):
+        if n_points < 1:
+            raise ValueError(f"n_points must be >= 1, got {n_points!r}")
+        self.n_points = n_points
+        self.workspace = workspace or Workspace()
+        self.lift_height, self.gripper_time, self.lift_time = lift_height, gripper_time, lift_time
+        self.space = spaces.Box(-1.0, 1.0, shape=(5 * n_points,), dtype=np.float32)
+
+    def decode(self, action, robot: Robot):
+        a = np.asarray(action, dtype=float)
+        K = self.n_points
+        pts = a[: 4 * K].reshape(K, 4)
+        poses = [robot.top_down_pose(self.workspace.to_world(p[:3]), np.pi * p[3]) for p in pts]
+        durations = 1.0 + 0.5 * a[4 * K: 5 * K]
+        return poses, durations
+
+    def encode(self, positions, yaws, durations) -> np.ndarray:
+        pos = np.asarray(positions, dtype=float).reshape(self.n_points, 3)
+        yaws = (np.asarray(yaws, dtype=float) + np.pi) % (2 * np.pi) - np.pi
+        pts = np.column_stack([self.workspace.to_action(pos), yaws / np.pi])
+        a = np.concatenate([pts.ravel(), (np.asarray(durations, dtype=float) - 1.0) / 0.5])
+        return np.clip(a, -1, 1).astype(np.float32)
+
+    def apply(self, action, robot):
+        poses, durations = self.decode(action, robot)
+        robot.set_gripper(False)
+        res = robot.move_through(poses, list(durations), via_rule="source", settle=0.1)
+        info = _move_info(res)
+        if res.ik_failed:
+            return info
+        robot.set_gripper(True)
+        info["sim_time"] += robot.hold(self.gripper_time)
+        lift = poses[-1].copy()
+        lift[2, 3] += self.lift_height
+        res2 = robot.move_through([lift], [self.lift_time], via_rule="rest", settle=0.3)
+        info["sim_time"] += res2.sim_time
+        info["ik_failed"] = res2.ik_failed
+        info["ik_reason"] = res2.ik_reason
+        info["planning_time"] += res2.planning_time
+        for key in ("peak_joint_velocity", "peak_joint_acceleration", "peak_joint_jerk"):
+            info[key] = max(info[key], getattr(res2, key.replace("joint_", "")))
+        return info
+
+
+class EEDelta(ActionMode):
+    """A small Cartesian step of the hand (and yaw) per control period, solved by the
+    closed-form IK every period (the low-level baseline, like panda-gym's "ee")."""
+
+    name = "EEDelta"
+    TABLE = """\
+| index | meaning | maps [-1, 1] to |
+|---|---|---|
+| 0-2 | hand displacement dx, dy, dz this control period | ±0.02 m each (target clipped to the workspace box) |
+| 3 | yaw change of the downward-pointing hand | ±0.1 rad |
+| 4 | gripper | > 0 close, ≤ 0 open |"""
+
+    def __init__(self, max_step: float = 0.02, max_yaw_step: float = 0.1, workspace: Workspace | None = None):
+        self.max_step, self.max_yaw_step = max_step, max_yaw_step
+        self.workspace = workspace or Workspace()
+        self.space = spaces.Box(-1.0, 1.0, shape=(5,), dtype=np.float32)
+
+    def apply(self, action, robot):
+        a = np.asarray(action, dtype=float)
+        T_now = robot.hand_pose()
+        yaw = np.arctan2(T_now[1, 0], T_now[0, 0]) + self.max_yaw_step * a[3]
+        target = self.workspace.clip(T_now[:3, 3] + self.max_step * a[:3])
+        t0 = time.perf_counter()
+        info = {"ik_failed": False, "ik_reason": "", "ik_branch": -1}
+        try:
+            q, branch = robot.arm.ik_closest(robot.top_down_pose(target, yaw), robot.q_cmd,
+                                             return_branch=True)
+            info["ik_branch"] = branch
+        except UnreachablePose as err:
+            q = robot.q_cmd
+            info.update(ik_failed=True, ik_reason=err.reason)
+        info["planning_time"] = time.perf_counter() - t0
+        robot.set_gripper(bool(a[4] > 0))
+        info["sim_time"] = robot.servo(q)
+        return info
+
+
+class JointDelta(ActionMode):
+    """Joint angle steps per control period (like panda-gym's "joints")."""
+
+    name = "JointDelta"
+    TABLE = """\
+| index | meaning | maps [-1, 1] to |
+|---|---|---|
+| 0-5 | joint angle change this control period | ±0.05 rad each (target clipped to the joint limits) |
+| 6 | gripper | > 0 close, ≤ 0 open |"""
+
+    def __init__(self, max_step: float = 0.05):
+        self.max_step = max_step
+        self.space = spaces.Box(-1.0, 1.0, shape=(7,), dtype=np.float32)
+
+    def apply(self, action, robot):
+        a = np.asarray(action, dtype=float)
+        lim = robot.arm.limits
+        q = np.clip(robot.q_cmd + self.max_step * a[:6], lim[:, 0], lim[:, 1])
+        robot.set_gripper(bool(a[6] > 0))
+        return {"ik_failed": False, "ik_reason": "", "ik_branch": -1, "planning_time": 0.0,
+                "sim_time": robot.servo(q)}
+
+
+ACTION_MODES = {m.name: m for m in (ViaPoint, ViaSequence, EEDelta, JointDelta)}

@@ -1,0 +1,110 @@
+"""The ball-grasp task: where the ball spawns, the goal above it, reward and success.
+
+The task knows the ball and the goal, never the robot: it gets the hand position as a
+callable (STYLE.md).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["BallGraspTask", "SpawnRegion"]
+
+
+@dataclass(frozen=True)
+class SpawnRegion:
+    """An annular sector on the floor, in the base frame: radius (m) and azimuth (rad) ranges.
+
+    The default (0.45-0.55 m, ±45°) lies inside the band where the reference policy's
+    top-down pre-grasp, grasp and lift poses all have IK solutions within the joint limits
+    of the default arm (proved densely in ``tests/test_envs.py``).
+    """
+
+    r_min: float = 0.45
+    r_max: float = 0.55
+    azimuth_min: float = -np.pi / 4
+    azimuth_max: float = np.pi / 4
+
+    def sample(self, rng: np.random.Generator, z: float) -> np.ndarray:
+        """A point uniform in area over the sector, at height z (m)."""
+        r = np.sqrt(rng.uniform(self.r_min**2, self.r_max**2))
+        phi = rng.uniform(self.azimuth_min, self.azimuth_max)
+        return np.array([r * np.cos(phi), r * np.sin(phi), z])
+
+    def grid(self, n_r: int, n_phi: int, z: float) -> np.ndarray:
+        """(n_r·n_phi, 3) points covering the sector, its edges included."""
+        r, phi = np.meshgrid(np.linspace(self.r_min, self.r_max, n_r),
+                             np.linspace(self.azimuth_min, self.azimuth_max, n_phi))
+        return np.stack([r.ravel() * np.cos(phi.ravel()), r.ravel() * np.sin(phi.ravel()),
+                         np.full(r.size, z)], axis=1)
+
+
+class BallGraspTask:
+    """Lift the ball ``lift_height`` m above where it spawned.
+
+    Success: the ball within ``distance_threshold`` m of the goal. Rewards (vectorised
+    :meth:`compute_reward`, so HER can relabel):
+
+    * sparse: ``−1`` if ``d > threshold`` else ``0``, with ``d = ‖ball − goal‖``;
+    * dense: ``−d − hand_weight · ‖hand − ball‖``, the hand term read from ``info``
+      (``hand_ball_distance``, recorded at the step) so it does not depend on the goal;
+    * both subtract ``ik_penalty`` when ``info["ik_failed"]``.
+    """
+
+    def __init__(self, hand_position: Callable[[], np.ndarray], reward_type: str = "sparse",
+                 ball_radius: float = 0.025, lift_height: float = 0.10,
+                 distance_threshold: float = 0.03, ik_penalty: float = 0.1,
+                 hand_weight: float = 0.5, spawn: SpawnRegion | None = None):
+        if reward_type not in ("sparse", "dense"):
+            raise ValueError(f"reward_type must be 'sparse' or 'dense', got {reward_type!r}")
+        for name, value in (("ball_radius", ball_radius), ("lift_height", lift_height),
+                            ("distance_threshold", distance_threshold)):
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be a positive number, got {value!r}")
+        if not (np.isfinite(ik_penalty) and ik_penalty >= 0):
+            raise ValueError(f"ik_penalty must be >= 0, got {ik_penalty!r}")
+        self.hand_position = hand_position
+        self.reward_type = reward_type
+        self.ball_radius = ball_radius
+        self.lift_height = lift_height
+        self.distance_threshold = distance_threshold
+        self.ik_penalty = ik_penalty
+        self.hand_weight = hand_weight
+        self.spawn = spawn or SpawnRegion()
+        self.goal = np.zeros(3)
+        self.ball_start = np.zeros(3)
+
+    def reset(self, rng: np.random.Generator) -> np.ndarray:
+        """Draw a ball position on the floor and set the goal above it; returns the ball."""
+        self.ball_start = self.spawn.sample(rng, self.ball_radius)
+        self.goal = self.ball_start + np.array([0.0, 0.0, self.lift_height])
+        return self.ball_start
+
+    def is_success(self, achieved_goal, desired_goal) -> np.ndarray:
+        """(...,) bool: ball within the threshold of the goal."""
+        d = np.linalg.norm(np.asarray(achieved_goal) - np.asarray(desired_goal), axis=-1)
+        return d <= self.distance_threshold
+
+    def compute_reward(self, achieved_goal, desired_goal, info) -> np.ndarray:
+        """Reward for a batch (or one) of transitions; ``info`` a dict or an array of dicts."""
+        achieved_goal = np.asarray(achieved_goal, dtype=float)
+        d = np.linalg.norm(achieved_goal - np.asarray(desired_goal, dtype=float), axis=-1)
+        if self.reward_type == "sparse":
+            reward = -(d > self.distance_threshold).astype(np.float64)
+        else:
+            reward = -d - self.hand_weight * _info_field(info, "hand_ball_distance", d.shape)
+        return reward - self.ik_penalty * _info_field(info, "ik_failed", d.shape)
+
+
+def _info_field(info, key: str, shape) -> np.ndarray:
+    """A numeric field of one info dict or of an array/list of them, as an array of ``shape``."""
+    if info is None:
+        return np.zeros(shape)
+    if isinstance(info, dict):
+        return np.broadcast_to(np.asarray(float(info.get(key, 0.0))), shape)
+    values = np.array([float(i.get(key, 0.0)) if isinstance(i, dict) else 0.0
+                       for i in np.asarray(info, dtype=object).ravel()])
+    return values.reshape(shape) if values.size == int(np.prod(shape)) else np.zeros(shape)
