@@ -7,16 +7,14 @@ already clipped to [-1, 1] by the environment.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
-import time
-
 import numpy as np
+from arm6r_gym.envs.robot import MoveResult, Robot
 from gymnasium import spaces
 
 from arm6r_gym.kinematics import UnreachablePose, pose_from_xyzrpy
-
-from arm6r_gym.envs.robot import MoveResult, Robot
 
 __all__ = ["ACTION_MODES", "ActionMode", "EEDelta", "JointDelta", "ViaPoint", "ViaSequence", "Workspace"]
 
@@ -205,10 +203,15 @@ class EEDelta(ActionMode):
 |---|---|---|
 | 0-2 | hand displacement dx, dy, dz this control period | ±0.02 m each (target clipped to the workspace box) |
 | 3 | yaw change of the downward-pointing hand | ±0.1 rad |
-| 4 | gripper | > 0 close, ≤ 0 open |"""
+| 4 | gripper | > 0 close, ≤ 0 open |
 
-    def __init__(self, max_step: float = 0.02, max_yaw_step: float = 0.1, workspace: Workspace | None = None):
+A target whose nearest IK solution needs more than 0.3 rad of any joint in one period (a
+jump to another branch) counts as an IK failure (`ik_reason="joint_jump"`): the arm holds."""
+
+    def __init__(self, max_step: float = 0.02, max_yaw_step: float = 0.1,
+                 workspace: Workspace | None = None, max_joint_step: float = 0.3):
         self.max_step, self.max_yaw_step = max_step, max_yaw_step
+        self.max_joint_step = max_joint_step
         self.workspace = workspace or Workspace()
         self.space = spaces.Box(-1.0, 1.0, shape=(5,), dtype=np.float32)
 
@@ -222,6 +225,8 @@ class EEDelta(ActionMode):
         try:
             q, branch = robot.arm.ik_closest(robot.top_down_pose(target, yaw), robot.q_cmd,
                                              return_branch=True)
+            if np.abs(q - robot.q_cmd).max() > self.max_joint_step:
+                raise UnreachablePose("joint_jump", "the nearest solution is on another branch")
             info["ik_branch"] = branch
         except UnreachablePose as err:
             q = robot.q_cmd

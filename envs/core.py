@@ -6,11 +6,11 @@ from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
-from gymnasium import spaces
-
 from arm6r_gym.envs.actions import ACTION_MODES, EEDelta, JointDelta, ViaPoint, ViaSequence, Workspace
 from arm6r_gym.envs.robot import Robot
 from arm6r_gym.envs.task import BallGraspTask, SpawnRegion
+from gymnasium import spaces
+
 from arm6r_gym.kinematics import BRANCH_NAMES
 from arm6r_gym.robot import Arm6R
 from arm6r_gym.sim import Simulator

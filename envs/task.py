@@ -34,6 +34,12 @@ class SpawnRegion:
         phi = rng.uniform(self.azimuth_min, self.azimuth_max)
         return np.array([r * np.cos(phi), r * np.sin(phi), z])
 
+    def sample_many(self, rng: np.random.Generator, n: int, z: float) -> np.ndarray:
+        """(n, 3) points drawn as :meth:`sample` draws one."""
+        r = np.sqrt(rng.uniform(self.r_min**2, self.r_max**2, n))
+        phi = rng.uniform(self.azimuth_min, self.azimuth_max, n)
+        return np.column_stack([r * np.cos(phi), r * np.sin(phi), np.full(n, z)])
+
     def grid(self, n_r: int, n_phi: int, z: float) -> np.ndarray:
         """(n_r·n_phi, 3) points covering the sector, its edges included."""
         r, phi = np.meshgrid(np.linspace(self.r_min, self.r_max, n_r),

@@ -4,8 +4,8 @@ from the DH model.
 Frames: the URDF frame of link ``i`` (i = 1..6) is the DH frame ``i-1`` turned by ``q_i``
 about its z axis; joint ``i+1`` then sits at ``Trans_z(d_i) · Trans_x(a_i) · Rot_x(alpha_i)``
 in link ``i``'s frame. A fixed joint puts the link ``hand`` exactly at the DH hand frame
-H = frame 6. Two prismatic fingers slide along ±y_H; their pads are centred on H, so the
-gripper closes on H.
+H = frame 6. Two prismatic fingers slide along ±y_H; their pads straddle H (the tips reach
+40% of the finger length past it), so the gripper closes on H.
 
 Links are cylinders in the proportions of the source's drawing (a column of length L1, arm
 links of L2, L3, L4, a short wrist and a hand link up to the palm), with masses and inertias
@@ -24,6 +24,8 @@ __all__ = ["ARM_JOINTS", "FINGER_JOINTS", "HAND_LINK", "build_urdf", "finger_pad
 ARM_JOINTS = tuple(f"joint{i}" for i in range(1, 7))
 FINGER_JOINTS = ("finger_left_joint", "finger_right_joint")
 HAND_LINK = "hand"
+#: How far the finger tips reach past H, as a fraction of the finger length.
+FINGER_TIP_BEYOND_H = 0.4
 
 
 def _cylinder_inertia(m: float, r: float, length: float) -> tuple[float, float, float]:
@@ -74,7 +76,11 @@ def build_urdf(arm: Arm6R) -> str:
     rho = arm.link_density
     g = arm.gripper
     palm_thickness = 0.01
-    palm_z = L5 - g.finger_length / 2 - palm_thickness      # palm's lower face meets the fingers
+    # The finger tips reach only FINGER_TIP_BEYOND_H·length past H (along the approach axis),
+    # so a hand closing at the centre of a ball on the floor keeps its tips clear of the floor.
+    tip = FINGER_TIP_BEYOND_H * g.finger_length
+    finger_z = tip - g.finger_length / 2                     # pad centre, in the hand frame
+    palm_z = L5 + tip - g.finger_length - palm_thickness     # palm's far face meets the fingers
     grey, orange, dark = "0.75 0.75 0.78 1", "0.95 0.55 0.15 1", "0.25 0.25 0.28 1"
 
     parts = ['<?xml version="1.0"?>', f'<robot name="{arm.name}">']
@@ -129,7 +135,7 @@ def build_urdf(arm: Arm6R) -> str:
     half = g.max_opening / 2
     size = f"{g.finger_width:.6g} {g.finger_thickness:.6g} {g.finger_length:.6g}"
     for name, joint, sign in (("finger_left", FINGER_JOINTS[0], 1), ("finger_right", FINGER_JOINTS[1], -1)):
-        xyz = f"0 {sign * finger_pad_offset(arm):.6g} 0"
+        xyz = f"0 {sign * finger_pad_offset(arm):.6g} {finger_z:.6g}"
         geom = f'<geometry><box size="{size}"/></geometry>'
         parts.append(
             f'<link name="{name}">'

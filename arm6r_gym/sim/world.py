@@ -112,7 +112,7 @@ class Simulator:
         ball_col = c.createCollisionShape(pybullet.GEOM_SPHERE, radius=r)
         ball_vis = c.createVisualShape(pybullet.GEOM_SPHERE, radius=r, rgbaColor=[0.85, 0.1, 0.1, 1])
         self.ball = c.createMultiBody(ball_mass, ball_col, ball_vis, basePosition=[0.5, 0, r])
-        c.changeDynamics(self.ball, -1, lateralFriction=1.0, rollingFriction=1e-4,
+        c.changeDynamics(self.ball, -1, lateralFriction=1.0, rollingFriction=2e-3,
                          spinningFriction=1e-3, restitution=0.0)
         self._finger_target = self.arm.gripper.max_opening / 2
 

@@ -21,7 +21,7 @@ max_effort: [60.0, 60.0, 40.0, 15.0, 10.0, 10.0]  # N·m, per joint (simulator m
 link_radius: 0.03           # m, radius of the drawn link cylinders
 link_density: 600.0         # kg/m^3, gives the link masses (hollow-arm density)
 gripper:
-  finger_length: 0.045      # m, along the approach axis; the pads are centred on H
+  finger_length: 0.045      # m, along the approach axis; the tips reach 40% of it past H
   finger_width: 0.02        # m
   finger_thickness: 0.01    # m
   max_opening: 0.08         # m, gap between the pads when fully open
