@@ -35,7 +35,7 @@ class Row:
     def ratio(self) -> float:
         """How many times better than the reference (higher is better for rates,
         reference / value for times)."""
-        if self.unit in ("µs", "ms", "s"):
+        if self.unit in ("µs", "ms", "s") or "lower is better" in self.unit:
             return self.reference / self.value
         return self.value / self.reference
 
@@ -171,3 +171,142 @@ def format_table(rows: list[Row], title: str) -> str:
         lines.append(f"| {r.name} | {_fmt(r.value)} | {r.unit} | {r.reference_name} | "
                      f"{_fmt(r.reference)} | {r.ratio:.2f}× | {r.goal} |")
     return "\n".join(lines)
+
+
+# ----------------------------------------------------------------------------- environments
+
+def _run_random(env, n_steps: int, seed: int = 0) -> tuple[float, float, int]:
+    """(wall s, simulated s, env steps) of ``n_steps`` random actions (resets not timed)."""
+    rng = np.random.default_rng(seed)
+    env.reset(seed=seed)
+    wall = sim_time = 0.0
+    steps = 0
+    actions = rng.uniform(-1, 1, (n_steps,) + env.action_space.shape).astype(np.float32)
+    for a in actions:
+        t0 = time.perf_counter()
+        _, _, term, trunc, info = env.step(a)
+        wall += time.perf_counter() - t0
+        sim_time += info["sim_time"]
+        steps += 1
+        if term or trunc:
+            env.reset()
+    return wall, sim_time, steps
+
+
+def _raw_stepping(n_physics_steps: int) -> float:
+    """Wall s of ``stepSimulation`` alone on the same scene, arm under its motors."""
+    from arm6r_gym.envs.core import HOME_HAND_POSITION
+    from arm6r_gym.sim import Simulator
+
+    arm = Arm6R.default()
+    sim = Simulator(arm)
+    q = arm.ik_closest(arm.pose(*HOME_HAND_POSITION, np.pi, 0, 0), np.zeros(6))
+    sim.reset(q, ball_position=[0.5, 0.0, 0.025])
+    step = sim.client.stepSimulation
+    t0 = time.perf_counter()
+    for _ in range(n_physics_steps):
+        step()
+    wall = time.perf_counter() - t0
+    sim.close()
+    return wall
+
+
+def bench_env(quick: bool = False) -> list[Row]:
+    """Real-time factor and overhead of every mode, steps/s of the low-level modes, and the
+    closed-form IK against PyBullet's own IK on the same URDF.
+
+    Two references: the wall time the run itself spent inside ``stepSimulation`` (same scene,
+    same physics steps; the rest is env logic, so ``wall / physics - 1`` is the overhead), and
+    raw stepping of a fresh, resting scene for the same number of steps.
+    """
+    import gymnasium as gym
+
+    import arm6r_gym  # noqa: F401  (registers the ids)
+
+    rows = []
+    budget = {"ViaPoint": 60, "ViaSequence": 20, "EEDelta": 1000, "JointDelta": 1000}
+    for mode, n in budget.items():
+        n = max(5, n // 5) if quick else n
+        env = gym.make(f"Arm6RBallGrasp{mode}-v0")
+        sim = env.unwrapped.sim
+        wall, sim_time, steps = _run_random(env, 1)        # warm-up
+        sim.physics_wall = 0.0
+        wall, sim_time, steps = _run_random(env, n)
+        physics = sim.physics_wall
+        env.close()
+        raw = _raw_stepping(int(round(sim_time / sim.physics_dt)))
+        goal = "≥ 100" if mode == "ViaPoint" else ""
+        rows.append(Row(f"{mode}: real-time factor, random actions ({steps} steps)", sim_time / wall,
+                        "sim s / wall s", "raw stepSimulation of a resting scene, same steps",
+                        sim_time / raw, goal))
+        rows.append(Row(f"{mode}: wall time per simulated second", 1e3 * wall / sim_time, "ms",
+                        "time inside stepSimulation in the same run", 1e3 * physics / sim_time,
+                        f"env overhead {100 * (wall / physics - 1):.1f}% (goal ≤ 25%)"))
+        if mode in ("EEDelta", "JointDelta"):
+            rows.append(Row(f"{mode}: env steps per second at 20 Hz control", steps / wall, "steps/s",
+                            "stepSimulation alone, same run", steps / physics,
+                            "≥ 1,500 /s (panda-gym PickAndPlace ~500 /s)"))
+    rows.extend(bench_ik_vs_pybullet(n=200 if quick else 1000))
+    return rows
+
+
+def bench_ik_vs_pybullet(n: int = 1000, seed: int = 0) -> list[Row]:
+    """Closed-form IK vs ``calculateInverseKinematics`` on the generated URDF: µs per call and
+    position error over ``n`` random reachable poses (FK of random joints within limits).
+    PyBullet's damped least squares starts from q = 0 each time, with its default 100
+    iterations and with 1,000."""
+    from arm6r_gym.sim import Simulator
+
+    arm = Arm6R.default()
+    sim = Simulator(arm)
+    rng = np.random.default_rng(seed)
+    q_true = rng.uniform(arm.limits[:, 0], arm.limits[:, 1], size=(n, 6))
+    T = arm.fk(q_true)
+    home = np.zeros(6)
+    c = sim.client
+    t_ours = 0.0
+    e_ours = []
+    for Ti in T:
+        t0 = time.perf_counter()
+        q = arm.ik_closest(Ti, home)
+        t_ours += time.perf_counter() - t0
+        e_ours.append(np.linalg.norm(arm.fk(q)[:3, 3] - Ti[:3, 3]))
+    e_ours = np.array(e_ours)
+    rows = []
+    for iters in (100, 1000):
+        t_pb = 0.0
+        e_pb = []
+        for Ti in T:
+            sim.reset(home)
+            quat = _quat_from_matrix(Ti[:3, :3])
+            t0 = time.perf_counter()
+            sol = c.calculateInverseKinematics(sim.robot, sim.hand_link, Ti[:3, 3].tolist(), quat,
+                                               maxNumIterations=iters, residualThreshold=1e-10)
+            t_pb += time.perf_counter() - t0
+            e_pb.append(np.linalg.norm(arm.fk(np.array(sol[:6]))[:3, 3] - Ti[:3, 3]))
+        e_pb = np.array(e_pb)
+        rows.append(Row(f"closed-form IK (all branches + selection), {n} poses: time per call",
+                        1e6 * t_ours / n, "µs", f"PyBullet calculateInverseKinematics, {iters} iterations",
+                        1e6 * t_pb / n, ""))
+        rows.append(Row("closed-form IK: share of poses solved within 1 mm", float(np.mean(e_ours < 1e-3)),
+                        "fraction", f"PyBullet IK ({iters} iterations), same poses", float(np.mean(e_pb < 1e-3)),
+                        f"median error: closed form {np.median(e_ours):.1e} m, PyBullet {np.median(e_pb):.1e} m"))
+    sim.close()
+    return rows
+
+
+def _quat_from_matrix(R: np.ndarray) -> list[float]:
+    """(x, y, z, w) quaternion of a rotation matrix (Shepperd's method)."""
+    t = np.trace(R)
+    if t > 0:
+        s = 2.0 * np.sqrt(t + 1.0)
+        q = [(R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s, 0.25 * s]
+    else:
+        i = int(np.argmax(np.diag(R)))
+        j, k = (i + 1) % 3, (i + 2) % 3
+        s = 2.0 * np.sqrt(1.0 + R[i, i] - R[j, j] - R[k, k])
+        q = [0.0, 0.0, 0.0, (R[k, j] - R[j, k]) / s]
+        q[i] = 0.25 * s
+        q[j] = (R[j, i] + R[i, j]) / s
+        q[k] = (R[k, i] + R[i, k]) / s
+    return [float(v) for v in q]

@@ -23,9 +23,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
             rows = bench.bench_kinematics(n_batch=args.n)
             print(bench.format_table(rows, "Kinematics and planning"))
         elif section == "env":
-            from arm6r_gym.sim import bench_env
-
-            print(bench.format_table(bench_env.bench_env(quick=args.quick), "Simulator and environments"))
+            print(bench.format_table(bench.bench_env(quick=args.quick), "Simulator and environments"))
         print()
     return 0
 

@@ -3,6 +3,7 @@ gripper. It knows nothing of the ball or the reward."""
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 
@@ -15,8 +16,6 @@ from arm6r_gym.trajectory import plan
 
 __all__ = ["MoveResult", "Robot"]
 
-#: The hand pointing straight down (approach −z): roll = π, pitch = 0 (SPEC §1 RPY).
-TOP_DOWN_ROLL, TOP_DOWN_PITCH = np.pi, 0.0
 
 
 @dataclass
@@ -116,6 +115,10 @@ class Robot:
     def set_gripper(self, close: bool) -> None:
         self.sim.set_gripper(0.0 if close else self.arm.gripper.max_opening)
 
-    def top_down_pose(self, position, yaw: float) -> np.ndarray:
-        """Hand at ``position`` (m) pointing down, turned ``yaw`` rad about the vertical."""
-        return self.arm.pose(position[0], position[1], position[2], TOP_DOWN_ROLL, TOP_DOWN_PITCH, yaw)
+    @staticmethod
+    def top_down_pose(position, yaw: float) -> np.ndarray:
+        """Hand at ``position`` (m) pointing down, turned ``yaw`` rad about the vertical:
+        ``Rot_z(yaw) · Rot_x(π)`` (roll = π, pitch = 0 in SPEC §1's RPY), written out."""
+        c, s = math.cos(yaw), math.sin(yaw)
+        return np.array([[c, s, 0.0, position[0]], [s, -c, 0.0, position[1]],
+                         [0.0, 0.0, -1.0, position[2]], [0.0, 0.0, 0.0, 1.0]])

@@ -311,3 +311,12 @@ def test_ball_never_tunnels_or_explodes(mode):
 
 def test_package_import_registers():
     assert arm6r_gym.ENV_IDS is ENV_IDS
+
+
+def test_top_down_pose_is_the_rpy_pose():
+    from arm6r_gym.envs.robot import Robot
+
+    arm = Arm6R.default()
+    for yaw in (-2.0, 0.0, 0.4, 3.0):
+        np.testing.assert_allclose(Robot.top_down_pose([0.5, -0.1, 0.2], yaw),
+                                   arm.pose(0.5, -0.1, 0.2, np.pi, 0.0, yaw), atol=1e-15)

@@ -8,6 +8,7 @@ import pytest
 
 from arm6r_gym.kinematics import dh_transforms
 from arm6r_gym.sim import Simulator, build_urdf
+from arm6r_gym.sim.urdf import JOINT_STOP_MARGIN
 from arm6r_gym.trajectory import plan
 from tests.conftest import random_joints
 
@@ -40,8 +41,9 @@ def test_urdf_is_generated_from_the_arm(arm):
     joints = {j.get("name"): j for j in root.iter("joint")}
     for i in range(6):
         lim = joints[f"joint{i + 1}"].find("limit")
-        assert float(lim.get("lower")) == pytest.approx(arm.limits[i, 0])
-        assert float(lim.get("upper")) == pytest.approx(arm.limits[i, 1])
+        margin = 0.0 if i in (0, 5) else JOINT_STOP_MARGIN
+        assert float(lim.get("lower")) == pytest.approx(arm.limits[i, 0] - margin)
+        assert float(lim.get("upper")) == pytest.approx(arm.limits[i, 1] + margin)
         assert float(lim.get("effort")) == arm.max_effort[i]
     masses = [float(m.get("value")) for m in root.iter("mass")]
     assert all(m > 0 for m in masses)

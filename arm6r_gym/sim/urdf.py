@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from arm6r_gym.kinematics import ALPHA
 from arm6r_gym.robot import Arm6R
 
@@ -24,6 +26,8 @@ __all__ = ["ARM_JOINTS", "FINGER_JOINTS", "HAND_LINK", "build_urdf", "finger_pad
 ARM_JOINTS = tuple(f"joint{i}" for i in range(1, 7))
 FINGER_JOINTS = ("finger_left_joint", "finger_right_joint")
 HAND_LINK = "hand"
+#: How far (rad) the simulated joint stops lie beyond the kinematic joint limits.
+JOINT_STOP_MARGIN = np.radians(2.0)
 #: How far the finger tips reach past H, as a fraction of the finger length.
 FINGER_TIP_BEYOND_H = 0.4
 
@@ -99,7 +103,11 @@ def build_urdf(arm: Arm6R) -> str:
     ]
     parent = "base"
     for i in range(6):
-        lo, hi = arm.limits[i]
+        # the hard stops sit JOINT_STOP_MARGIN beyond the kinematic limits: a joint commanded
+        # exactly onto its limit (q5 = ±90° in every top-down grasp) does not ride its stop
+        lo, hi = arm.limits[i] + np.array([-JOINT_STOP_MARGIN, JOINT_STOP_MARGIN])
+        if i in (0, 5):
+            lo, hi = max(lo, -np.pi), min(hi, np.pi)
         if i == 0:
             xyz, rpy = "0 0 0", "0 0 0"
         else:

@@ -7,9 +7,11 @@ Never the global ``pybullet`` module: every call goes through this object's
 from __future__ import annotations
 
 import contextlib
+import functools
 import os
 import sys
 import tempfile
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -72,12 +74,21 @@ class Simulator:
                                "set DISPLAY, e.g. run under `xvfb-run -a`")
         self.client = BulletClient(connection_mode=pybullet.GUI if gui else pybullet.DIRECT)
         c = self.client
+        # Hot calls bound once to this client's id: BulletClient's __getattr__ builds a
+        # partial on every call, which costs more than the call itself in the step loop.
+        cid = c._client
+        self._fast = {name: functools.partial(getattr(pybullet, name), physicsClientId=cid)
+                      for name in ("stepSimulation", "getJointStates", "getLinkState",
+                                   "getBasePositionAndOrientation", "getBaseVelocity",
+                                   "setJointMotorControlArray", "setJointMotorControl2")}
         c.setTimeStep(self.physics_dt)
         c.setGravity(0, 0, -9.81)
         c.setPhysicsEngineParameter(numSolverIterations=solver_iterations, deterministicOverlappingPairs=1)
         with self.no_rendering():
             self._build(ball_mass)
         self.time = 0.0
+        self.physics_wall = 0.0
+        self._cache: dict = {}       # readings of the current physics state, cleared on change
 
     # ------------------------------------------------------------------ building
     def _build(self, ball_mass: float) -> None:
@@ -115,6 +126,7 @@ class Simulator:
         c.changeDynamics(self.ball, -1, lateralFriction=1.0, rollingFriction=2e-3,
                          spinningFriction=1e-3, restitution=0.0)
         self._finger_target = self.arm.gripper.max_opening / 2
+        self._finger_commanded = False
 
     @contextlib.contextmanager
     def no_rendering(self):
@@ -139,11 +151,13 @@ class Simulator:
         for j in self.finger_ids:
             c.resetJointState(self.robot, j, opening / 2, 0.0)
         self.set_joint_targets(q, np.zeros(6))
+        self._finger_commanded = False                  # always re-send the finger command
         self.set_gripper(opening)
         if ball_position is not None:
             c.resetBasePositionAndOrientation(self.ball, list(map(float, ball_position)), [0, 0, 0, 1])
             c.resetBaseVelocity(self.ball, [0, 0, 0], [0, 0, 0])
         self.time = 0.0
+        self._cache.clear()
 
     def save_state(self) -> int:
         """Snapshot of the whole world (PyBullet ``saveState``); returns its id."""
@@ -152,11 +166,15 @@ class Simulator:
     def restore_state(self, state_id: int) -> None:
         """Return to a snapshot made by :meth:`save_state` (motor targets are not part of it)."""
         self.client.restoreState(stateId=state_id)
+        self._cache.clear()
 
     def joint_state(self) -> tuple[np.ndarray, np.ndarray]:
         """Measured arm joints (6,) rad and velocities (6,) rad/s."""
-        states = self.client.getJointStates(self.robot, self.joint_ids)
-        return (np.array([s[0] for s in states]), np.array([s[1] for s in states]))
+        if "joints" not in self._cache:
+            states = self._fast["getJointStates"](self.robot, self.joint_ids)
+            self._cache["joints"] = (np.array([s[0] for s in states]), np.array([s[1] for s in states]))
+        q, qd = self._cache["joints"]
+        return q.copy(), qd.copy()
 
     def joint_torques(self) -> np.ndarray:
         """Torques (6,) N·m the motors applied in the last physics step."""
@@ -169,12 +187,12 @@ class Simulator:
 
     def gripper_opening(self) -> float:
         """Gap between the finger pads, m."""
-        states = self.client.getJointStates(self.robot, self.finger_ids)
+        states = self._fast["getJointStates"](self.robot, self.finger_ids)
         return float(states[0][0] + states[1][0])
 
     def link_pose(self, link: int) -> tuple[np.ndarray, np.ndarray]:
         """URDF frame of a link: position (3,) m and quaternion (x, y, z, w)."""
-        s = self.client.getLinkState(self.robot, link, computeForwardKinematics=True)
+        s = self._fast["getLinkState"](self.robot, link, computeForwardKinematics=True)
         return np.array(s[4]), np.array(s[5])
 
     def link_matrix(self, link: int) -> np.ndarray:
@@ -187,13 +205,18 @@ class Simulator:
 
     def hand_pose(self) -> np.ndarray:
         """The hand frame H as a 4×4 matrix (m)."""
-        return self.link_matrix(self.hand_link)
+        if "hand" not in self._cache:
+            self._cache["hand"] = self.link_matrix(self.hand_link)
+        return self._cache["hand"].copy()
 
     def ball_state(self) -> tuple[np.ndarray, np.ndarray]:
         """Ball position (3,) m and linear velocity (3,) m/s."""
-        pos, _ = self.client.getBasePositionAndOrientation(self.ball)
-        vel, _ = self.client.getBaseVelocity(self.ball)
-        return np.array(pos), np.array(vel)
+        if "ball" not in self._cache:
+            pos, _ = self._fast["getBasePositionAndOrientation"](self.ball)
+            vel, _ = self._fast["getBaseVelocity"](self.ball)
+            self._cache["ball"] = (np.array(pos), np.array(vel))
+        pos, vel = self._cache["ball"]
+        return pos.copy(), vel.copy()
 
     def ball_touches_fingers(self) -> bool:
         """Both finger pads are in contact with the ball."""
@@ -204,7 +227,7 @@ class Simulator:
     def set_joint_targets(self, q: np.ndarray, qd: np.ndarray | None = None) -> None:
         """New PD setpoints for the six arm joints: position (rad) and velocity (rad/s)."""
         qd = np.zeros(6) if qd is None else qd
-        self.client.setJointMotorControlArray(
+        self._fast["setJointMotorControlArray"](
             self.robot, self.joint_ids, pybullet.POSITION_CONTROL,
             targetPositions=list(map(float, q)), targetVelocities=list(map(float, qd)),
             positionGains=[self.kp] * 6, velocityGains=[self.kd] * 6,
@@ -214,18 +237,27 @@ class Simulator:
         """Drive the fingers towards a gap of ``opening`` m at the configured speed and force."""
         g = self.arm.gripper
         target = float(np.clip(opening, 0.0, g.max_opening)) / 2
+        if target == self._finger_target and self._finger_commanded:
+            return                                     # the motors already hold this target
         self._finger_target = target
+        self._finger_commanded = True
+        # stop 0.5 mm short of the finger joints' hard stops, so an open gripper does not ride them
+        target = min(target, g.max_opening / 2 - 5e-4)
         for j in self.finger_ids:
-            self.client.setJointMotorControl2(self.robot, j, pybullet.POSITION_CONTROL,
+            self._fast["setJointMotorControl2"](self.robot, j, pybullet.POSITION_CONTROL,
                                               targetPosition=target, force=g.force,
                                               maxVelocity=g.speed, positionGain=0.3, velocityGain=1.0)
 
     def step(self, n: int = 1) -> None:
-        """Advance the physics by n steps of 1/physics_hz s."""
-        step = self.client.stepSimulation
+        """Advance the physics by n steps of 1/physics_hz s (``physics_wall`` accumulates the
+        wall time spent inside ``stepSimulation``, for the overhead benchmark)."""
+        step = self._fast["stepSimulation"]
+        t0 = time.perf_counter()
         for _ in range(n):
             step()
+        self.physics_wall += time.perf_counter() - t0
         self.time += n * self.physics_dt
+        self._cache.clear()
 
     def hold(self, duration: float) -> float:
         """Keep the current setpoints for ``duration`` s (whole control periods); returns the
@@ -258,11 +290,12 @@ class Simulator:
             self.set_joint_targets(q_set[k], qd_set[k])
             if record_torques:
                 for _ in range(self.substeps):
-                    self.client.stepSimulation()
-                    states = self.client.getJointStates(self.robot, self.joint_ids)
+                    self._fast["stepSimulation"]()
+                    states = self._fast["getJointStates"](self.robot, self.joint_ids)
                     torques.append([s[3] for s in states])
                     velocities.append([s[1] for s in states])
                 self.time += self.substeps * self.physics_dt
+                self._cache.clear()
             else:
                 self.step(self.substeps)
             errors[k] = self.joint_state()[0] - q_set[k]
