@@ -28,6 +28,39 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_train(args: argparse.Namespace) -> int:
+    from arm6r_gym.agents.train import TrainArgs, train
+
+    targs = TrainArgs(env=args.env, algo=args.algo, out=args.out, timesteps=args.timesteps,
+                      seed=args.seed, n_envs=args.n_envs, hp=args.hp, interpolation=args.interpolation,
+                      max_minutes=args.max_minutes, force=args.force, resume=args.resume,
+                      progress=not args.no_progress, checkpoint_freq=args.checkpoint_freq,
+                      config=args.config)
+    run = train(targs, argv=["arm6r", *sys.argv[1:]] if args.argv is None else args.argv)
+    print(f"run folder: {run}")
+    return 0
+
+
+def cmd_eval(args: argparse.Namespace) -> int:
+    from arm6r_gym.agents.evaluate import evaluate, format_report, write_json
+
+    report = evaluate(args.env, policy=args.policy, episodes=args.episodes, seed=args.seed,
+                      interpolation=args.interpolation, n_envs=args.n_envs, video=args.video,
+                      progress=not args.no_progress)
+    print(format_report(report))
+    if args.json:
+        write_json(report, args.json)
+    return 0
+
+
+def _add_common(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--env", default="Arm6RBallGraspViaPoint-v0", help="environment id")
+    p.add_argument("--interpolation", choices=["cubic", "quintic"], default="quintic",
+                   help="joint trajectory polynomial")
+    p.add_argument("--seed", type=int, default=0, help="random seed")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="arm6r", description="arm6r-gym: the 6R arm of SPEC.md as Gymnasium environments.",
@@ -42,6 +75,33 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--n", type=int, default=100_000, help="batch size for the batched IK/FK figures")
     p.add_argument("--quick", action="store_true", help="shorter environment runs (noisier figures)")
     p.set_defaults(func=cmd_bench)
+
+    fmt = argparse.ArgumentDefaultsHelpFormatter
+    p = sub.add_parser("train", help="train a Stable-Baselines3 agent", formatter_class=fmt)
+    _add_common(p)
+    p.add_argument("--algo", choices=["ppo", "sac", "td3", "tqc"], default="sac", help="algorithm")
+    p.add_argument("--out", default="", help="run folder (default runs/ALGO_ENV_sSEED)")
+    p.add_argument("--timesteps", type=int, default=None, help="override n_timesteps")
+    p.add_argument("--n-envs", type=int, default=None, help="override the number of parallel envs")
+    p.add_argument("--hp", nargs="*", default=[], metavar="KEY=VALUE",
+                   help="override hyperparameters, YAML-typed (e.g. learning_rate=3e-4)")
+    p.add_argument("--max-minutes", type=float, default=None, help="stop after this much wall time")
+    p.add_argument("--checkpoint-freq", type=int, default=10_000, help="checkpoint every N steps")
+    p.add_argument("--config", default=None, help="hyperparameter YAML (default configs/train/ALGO.yml)")
+    p.add_argument("--force", action="store_true", help="overwrite an existing run folder")
+    p.add_argument("--resume", action="store_true", help="continue from the run folder's last checkpoint")
+    p.set_defaults(func=cmd_train, argv=None)
+
+    p = sub.add_parser("eval", help="evaluate a policy (planner, random, or a model .zip)",
+                       formatter_class=fmt)
+    _add_common(p)
+    p.set_defaults(seed=1000)
+    p.add_argument("--policy", default="planner", help="planner | random | PATH.zip")
+    p.add_argument("--episodes", type=int, default=100, help="number of episodes")
+    p.add_argument("--n-envs", type=int, default=1, help="parallel environments (SubprocVecEnv)")
+    p.add_argument("--json", default=None, metavar="PATH", help="write the results as JSON")
+    p.add_argument("--video", default=None, metavar="PATH", help="GIF or MP4 of the first episodes")
+    p.set_defaults(func=cmd_eval)
     return parser
 
 
@@ -51,7 +111,11 @@ def main(argv: list[str] | None = None) -> int:
     if args.command is None:
         parser.print_help()
         return 0
-    return int(args.func(args) or 0)
+    try:
+        return int(args.func(args) or 0)
+    except (ValueError, FileNotFoundError, FileExistsError, ImportError) as err:
+        print(f"arm6r {args.command}: error: {err}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":  # pragma: no cover

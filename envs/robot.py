@@ -102,12 +102,8 @@ class Robot:
 
     def servo(self, q_target: np.ndarray) -> float:
         """One control period towards joint target q (rad); returns the simulated time."""
-        period = self.sim.control_period
-        qd = (q_target - self.q_cmd) / period
         self.q_cmd = np.asarray(q_target, dtype=float).copy()
-        self.sim.set_joint_targets(self.q_cmd, qd)
-        self.sim.step(self.sim.substeps)
-        return period
+        return self.sim.servo(self.q_cmd)
 
     def hold(self, duration: float) -> float:
         return self.sim.hold(duration)

@@ -24,6 +24,12 @@ from arm6r_gym.trajectory import Trajectory
 
 __all__ = ["ExecutionStats", "Simulator"]
 
+#: Outer integral loop on the joint setpoints: gain per control period at rest (hold) and
+#: while servoing (low-level modes), and the largest bias it may build, rad.
+HOLD_INTEGRAL_GAIN = 0.8
+SERVO_INTEGRAL_GAIN = 0.2
+BIAS_LIMIT = 0.1
+
 
 @dataclass
 class ExecutionStats:
@@ -127,6 +133,10 @@ class Simulator:
                          spinningFriction=1e-3, restitution=0.0)
         self._finger_target = self.arm.gripper.max_opening / 2
         self._finger_commanded = False
+        self._bias = np.zeros(6)
+        self._q_goal = np.zeros(6)
+        #: called after every control period of execute/hold/servo (e.g. to grab video frames)
+        self.on_control_period = None
 
     @contextlib.contextmanager
     def no_rendering(self):
@@ -150,6 +160,7 @@ class Simulator:
             c.resetJointState(self.robot, j, float(qi), 0.0)
         for j in self.finger_ids:
             c.resetJointState(self.robot, j, opening / 2, 0.0)
+        self._bias = np.zeros(6)
         self.set_joint_targets(q, np.zeros(6))
         self._finger_commanded = False                  # always re-send the finger command
         self.set_gripper(opening)
@@ -225,11 +236,18 @@ class Simulator:
 
     # ------------------------------------------------------------------ control
     def set_joint_targets(self, q: np.ndarray, qd: np.ndarray | None = None) -> None:
-        """New PD setpoints for the six arm joints: position (rad) and velocity (rad/s)."""
+        """New PD setpoints for the six arm joints: position (rad) and velocity (rad/s).
+
+        The motors receive ``q + bias``: the bias is the outer integral loop of :meth:`hold`
+        and :meth:`servo` that removes the steady-state sag of PyBullet's position motors
+        under gravity (about 6 mm at the hand without it).
+        """
         qd = np.zeros(6) if qd is None else qd
+        self._q_goal = np.asarray(q, dtype=float).copy()
         self._fast["setJointMotorControlArray"](
             self.robot, self.joint_ids, pybullet.POSITION_CONTROL,
-            targetPositions=list(map(float, q)), targetVelocities=list(map(float, qd)),
+            targetPositions=list(map(float, self._q_goal + self._bias)),
+            targetVelocities=list(map(float, qd)),
             positionGains=[self.kp] * 6, velocityGains=[self.kd] * 6,
             forces=list(self.arm.max_effort))
 
@@ -260,11 +278,26 @@ class Simulator:
         self._cache.clear()
 
     def hold(self, duration: float) -> float:
-        """Keep the current setpoints for ``duration`` s (whole control periods); returns the
-        simulated time it took."""
+        """Hold the last position setpoint for ``duration`` s (whole control periods), with the
+        integral loop pulling the measured joints onto it; returns the simulated time."""
         periods = max(1, int(round(duration / self.control_period)))
-        self.step(periods * self.substeps)
+        for _ in range(periods):
+            self.servo(self._q_goal, integral_gain=HOLD_INTEGRAL_GAIN, velocity=np.zeros(6))
         return periods * self.control_period
+
+    def servo(self, q: np.ndarray, integral_gain: float = SERVO_INTEGRAL_GAIN,
+              velocity: np.ndarray | None = None) -> float:
+        """One control period towards joint setpoint q (rad): the bias integrates the joint
+        error of the previous period, then the physics runs; returns the simulated time."""
+        q_meas, _ = self.joint_state()
+        self._bias = np.clip(self._bias + integral_gain * (self._q_goal - q_meas), -BIAS_LIMIT, BIAS_LIMIT)
+        if velocity is None:
+            velocity = (np.asarray(q) - self._q_goal) / self.control_period
+        self.set_joint_targets(q, velocity)
+        self.step(self.substeps)
+        if self.on_control_period is not None:
+            self.on_control_period()
+        return self.control_period
 
     def grip(self, opening: float, duration: float) -> float:
         """Move the fingers towards ``opening`` (m) and wait ``duration`` s; returns sim time."""
@@ -276,13 +309,13 @@ class Simulator:
 
         Every control period k the setpoint is the plan at the end of that period,
         ``(q, qd)(t0 + (k + 1)·T_c)``: the motors aim where the plan will be when the next
-        setpoint arrives. Tracking error is measured against the plan at the same instants.
-        ``settle`` adds time at the final setpoint. The fingers keep their last command.
+        setpoint arrives (the bias of the integral loop is kept from before). Tracking error
+        is measured against the plan at the same instants. ``settle`` then holds the final
+        setpoint (see :meth:`hold`). The fingers keep their last command.
         """
         t0 = traj.times[0]
         periods = int(np.ceil(traj.duration / self.control_period - 1e-9))
-        extra = int(round(settle / self.control_period))
-        t_set = t0 + self.control_period * np.arange(1, periods + extra + 1)
+        t_set = t0 + self.control_period * np.arange(1, periods + 1)
         q_set, qd_set, _ = traj.at(t_set)
         errors = np.empty((len(t_set), 6))
         torques, velocities = [], []
@@ -299,9 +332,12 @@ class Simulator:
             else:
                 self.step(self.substeps)
             errors[k] = self.joint_state()[0] - q_set[k]
+            if self.on_control_period is not None:
+                self.on_control_period()
         sq = np.sum(errors**2, axis=1)
+        settle_time = self.hold(settle) if settle > 0 else 0.0
         return ExecutionStats(
-            sim_time=len(t_set) * self.control_period,
+            sim_time=len(t_set) * self.control_period + settle_time,
             rms_tracking_error=float(np.sqrt(np.mean(sq / 6))) if len(sq) else 0.0,
             max_tracking_error=float(np.abs(errors).max()) if len(sq) else 0.0,
             torques=np.array(torques).reshape(-1, 6), qd=np.array(velocities).reshape(-1, 6))

@@ -1,0 +1,239 @@
+"""Evaluation of any policy with SB3's ``predict`` signature: planner, random or a saved model.
+
+Episode ``i`` is reset with seed ``seed + i``, so two evaluations with the same seed see the
+same balls whatever the policy.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from arm6r_gym.agents.train import check_env_id, make_env
+
+__all__ = ["RandomPolicy", "evaluate", "format_report", "load_policy", "wilson_interval"]
+
+
+def wilson_interval(successes: int, n: int, z: float = 1.959964) -> tuple[float, float]:
+    """95% Wilson score interval of a success rate."""
+    if n == 0:
+        return (0.0, 1.0)
+    if successes in (0, n):                            # the closed form, without rounding
+        bound = z * z / (n + z * z)
+        return (0.0, 1.0 - bound) if successes == 0 else (bound, 1.0)
+    p = successes / n
+    denom = 1 + z * z / n
+    centre = (p + z * z / (2 * n)) / denom
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+class RandomPolicy:
+    """Uniform random actions from the action space (seeded)."""
+
+    def __init__(self, env, seed: int = 0):
+        self.space = env.action_space
+        self.space.seed(seed)
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        obs = np.asarray(observation["observation"])
+        if obs.ndim == 1:
+            return self.space.sample(), state
+        return np.stack([self.space.sample() for _ in range(obs.shape[0])]), state
+
+
+def load_policy(spec: str, env, seed: int = 0):
+    """``"planner"``, ``"random"`` or a path to an SB3 ``.zip``; checks spaces against ``env``."""
+    if spec == "planner":
+        from arm6r_gym.agents.planner import PlannerPolicy
+
+        return PlannerPolicy(env)
+    if spec == "random":
+        return RandomPolicy(env, seed)
+    path = Path(spec)
+    if not path.is_file():
+        raise FileNotFoundError(f"model file not found: {path}")
+    import zipfile
+
+    from stable_baselines3.common.save_util import load_from_zip_file
+
+    try:
+        data, _, _ = load_from_zip_file(path, device="cpu", load_data=True)
+    except (zipfile.BadZipFile, ValueError, KeyError) as err:
+        raise ValueError(f"{path}: not a Stable-Baselines3 model ({err})") from None
+    for name in ("observation_space", "action_space"):
+        saved = data.get(name)
+        if saved is not None and saved != getattr(env, name):
+            raise ValueError(f"{path}: model {name} {saved} does not match the env's {getattr(env, name)}")
+    algo = _algo_of(path)
+    return algo.load(path, device="cpu")
+
+
+def _algo_of(path: Path):
+    """The SB3 class that saved ``path`` (from its stored policy class)."""
+    import stable_baselines3 as sb3
+    from stable_baselines3.common.save_util import load_from_zip_file
+
+    data, _, _ = load_from_zip_file(path, device="cpu", load_data=True)
+    module = getattr(data.get("policy_class"), "__module__", "")
+    for name in ("ppo", "sac", "td3", "a2c", "ddpg", "dqn"):
+        if f".{name}." in module or module.endswith(f".{name}.policies"):
+            return getattr(sb3, name.upper())
+    if "sb3_contrib" in module:
+        import sb3_contrib
+
+        return sb3_contrib.TQC
+    raise ValueError(f"{path}: cannot tell which algorithm saved this model ({module})")
+
+
+def evaluate(env_id: str, policy: str = "planner", episodes: int = 100, seed: int = 1000,
+             interpolation: str = "quintic", n_envs: int = 1, video: str | None = None,
+             video_episodes: int = 2, progress: bool = True, env_kwargs: dict | None = None) -> dict:
+    """Run ``episodes`` episodes and return the statistics (keys of ``arm6r eval --json``)."""
+    check_env_id(env_id)
+    if episodes < 1:
+        raise ValueError(f"episodes must be >= 1, got {episodes}")
+    if n_envs < 1:
+        raise ValueError(f"n_envs must be >= 1, got {n_envs}")
+    kwargs = {"interpolation": interpolation, "timing_info": True, **(env_kwargs or {})}
+    env = make_env(env_id, **kwargs)
+    pol = load_policy(policy, env, seed)
+    env.close()
+    if n_envs > 1:
+        return _evaluate_vec(env_id, pol, policy, episodes, seed, n_envs, kwargs, progress)
+    if video:
+        kwargs["render_mode"] = "rgb_array"
+    env = make_env(env_id, **kwargs)
+    from tqdm.auto import tqdm
+
+    stats = _Stats()
+    frames = []
+    t0 = time.perf_counter()
+    for i in tqdm(range(episodes), desc=f"eval {env_id}", disable=not progress, unit="ep"):
+        obs, _ = env.reset(seed=seed + i)
+        record = video is not None and i < video_episodes
+        if record:
+            env.unwrapped.sim.on_control_period = lambda sim=env.unwrapped.sim: frames.append(sim.render(320, 240))
+            frames.append(env.render())
+        done = False
+        ep = _Episode()
+        while not done:
+            action, _ = pol.predict(obs, deterministic=True)
+            obs, reward, term, trunc, info = env.step(action)
+            ep.add(reward, info)
+            done = term or trunc
+        if record:
+            env.unwrapped.sim.on_control_period = None
+        stats.add(ep, info)
+    wall = time.perf_counter() - t0
+    env.close()
+    if video and frames:
+        _write_video(video, frames, fps=int(round(1.0 / kwargs.get("control_period", 0.05))))
+    return stats.report(env_id, policy, wall)
+
+
+def _evaluate_vec(env_id, pol, policy_name, episodes, seed, n_envs, kwargs, progress):
+    from stable_baselines3.common.vec_env import SubprocVecEnv
+    from tqdm.auto import tqdm
+
+    venv = SubprocVecEnv([lambda: make_env(env_id, **kwargs) for _ in range(n_envs)], start_method="spawn")
+    venv.seed(seed)
+    obs = venv.reset()
+    stats = _Stats()
+    running = [_Episode() for _ in range(n_envs)]
+    t0 = time.perf_counter()
+    bar = tqdm(total=episodes, desc=f"eval {env_id}", disable=not progress, unit="ep")
+    while stats.n < episodes:
+        actions, _ = pol.predict(obs, deterministic=True)
+        obs, rewards, dones, infos = venv.step(actions)
+        for k in range(n_envs):
+            running[k].add(rewards[k], infos[k])
+            if dones[k]:
+                if stats.n < episodes:
+                    stats.add(running[k], infos[k])
+                    bar.update(1)
+                running[k] = _Episode()
+    bar.close()
+    venv.close()
+    return stats.report(env_id, policy_name, time.perf_counter() - t0)
+
+
+class _Episode:
+    def __init__(self):
+        self.ret = 0.0
+        self.length = 0
+        self.ik_failures = 0
+        self.sim_time = 0.0
+        self.planning = 0.0
+
+    def add(self, reward, info):
+        self.ret += float(reward)
+        self.length += 1
+        self.ik_failures += int(bool(info.get("ik_failed", False)))
+        self.sim_time += float(info.get("sim_time", 0.0))
+        self.planning += float(info.get("planning_time", 0.0))
+
+
+class _Stats:
+    def __init__(self):
+        self.episodes: list[_Episode] = []
+        self.success: list[bool] = []
+
+    @property
+    def n(self):
+        return len(self.episodes)
+
+    def add(self, ep: _Episode, last_info: dict):
+        self.episodes.append(ep)
+        self.success.append(bool(last_info.get("is_success", False)))
+
+    def report(self, env_id, policy, wall) -> dict:
+        n, k = self.n, int(sum(self.success))
+        eps = self.episodes
+        decisions = sum(e.length for e in eps)
+        return {
+            "env_id": env_id, "policy": policy, "episodes": n,
+            "success_rate": k / n, "success_ci95": list(wilson_interval(k, n)),
+            "mean_return": float(np.mean([e.ret for e in eps])),
+            "mean_length": float(np.mean([e.length for e in eps])),
+            "mean_decisions": decisions / n,
+            "ik_failures_per_episode": float(np.mean([e.ik_failures for e in eps])),
+            "mean_planning_time_s": sum(e.planning for e in eps) / max(decisions, 1),
+            "wall_time_s": wall, "sim_time_s": float(sum(e.sim_time for e in eps)),
+        }
+
+
+def format_report(r: dict) -> str:
+    """The table ``arm6r eval`` prints."""
+    lo, hi = r["success_ci95"]
+    rows = [
+        ("env", r["env_id"]), ("policy", r["policy"]), ("episodes", r["episodes"]),
+        ("success rate", f"{100 * r['success_rate']:.1f}%  (95% CI {100 * lo:.1f}-{100 * hi:.1f}%)"),
+        ("mean return", f"{r['mean_return']:.3f}"),
+        ("mean episode length (agent decisions)", f"{r['mean_length']:.2f}"),
+        ("IK failures per episode", f"{r['ik_failures_per_episode']:.3f}"),
+        ("mean planning time per decision", f"{1e3 * r['mean_planning_time_s']:.3f} ms"),
+        ("simulated time", f"{r['sim_time_s']:.1f} s"),
+        ("wall time", f"{r['wall_time_s']:.1f} s"),
+    ]
+    w = max(len(a) for a, _ in rows)
+    return "\n".join(f"{a:<{w}}  {b}" for a, b in rows)
+
+
+def _write_video(path: str, frames: list[np.ndarray], fps: int = 20) -> None:
+    import imageio.v2 as imageio
+
+    path = str(path)
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    if path.endswith(".gif"):
+        imageio.mimsave(path, frames[::2], duration=2.0 / fps, loop=0)
+    else:
+        imageio.mimsave(path, frames, fps=fps, macro_block_size=8)
+
+
+def write_json(report: dict, path: str | Path) -> None:
+    Path(path).write_text(json.dumps(report, indent=2) + "\n")

@@ -1,0 +1,154 @@
+"""Planner-only reference policy: reads the ball from the observation and uses the same IK and
+planner as the environment, no learning.
+
+* ViaPoint: pre-grasp 0.08 m above the ball (open), down to the ball (close), up to the goal.
+* ViaSequence: the source's example, start → via-point 1 → via-point 2 → grasp, then lift.
+* EEDelta / JointDelta: the same three phases as a closed loop of small steps (JointDelta
+  turns each Cartesian step into joint steps with the closed-form IK).
+
+The phase is read from the observation alone (no memory), so the policy works on batched
+observations of a VecEnv and recovers when a grasp misses.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from arm6r_gym.envs.actions import EEDelta, JointDelta, ViaPoint, ViaSequence
+from arm6r_gym.envs.robot import Robot
+from arm6r_gym.kinematics import UnreachablePose
+from arm6r_gym.robot import Arm6R
+
+__all__ = ["PlannerPolicy"]
+
+PRE_GRASP_HEIGHT = 0.08      # m above the ball centre
+# observation layout (see Arm6RBallGraspEnv): slices into the 31-vector
+_HAND, _OPENING, _BALL, _REL = slice(12, 15), 21, slice(22, 25), slice(28, 31)
+
+
+def _unwrap(env):
+    """(action mode, arm) of a gym env, a wrapped one, or a VecEnv."""
+    if hasattr(env, "get_attr"):                       # SB3 VecEnv
+        return env.get_attr("action_mode", [0])[0], env.get_attr("arm", [0])[0]
+    base = env.unwrapped
+    return base.action_mode, base.arm
+
+
+class PlannerPolicy:
+    """Scripted reference policy for any arm6r-gym env; SB3's ``predict`` signature."""
+
+    def __init__(self, env):
+        self.mode, self.arm = _unwrap(env)
+        self.arm: Arm6R
+        self.max_opening = self.arm.gripper.max_opening
+
+    # ------------------------------------------------------------------ SB3 API
+    def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
+        """Action(s) for one observation dict or a batch of them (leading dim = n_envs)."""
+        obs = np.asarray(observation["observation"], dtype=float)
+        goal = np.asarray(observation["desired_goal"], dtype=float)
+        if obs.ndim == 1:
+            return self._act(obs, goal), state
+        return np.stack([self._act(o, g) for o, g in zip(obs, goal)]), state
+
+    # ------------------------------------------------------------------ phases
+    def _phase(self, o: np.ndarray) -> str:
+        rel = o[_REL]
+        opening = o[_OPENING]
+        ball_d = 2 * 0.025
+        if opening < ball_d + 0.008 and np.linalg.norm(rel) < 0.02:
+            return "lift"                                  # the ball is between the closed fingers
+        if np.linalg.norm(rel) < 0.006:
+            return "close"
+        if np.linalg.norm(rel[:2]) < 0.01 and -rel[2] > 0.003 and opening > ball_d + 0.01:
+            return "descend"                               # over the ball, fingers open: go down
+        return "approach"
+
+    def _target(self, o: np.ndarray, goal: np.ndarray) -> tuple[np.ndarray, bool]:
+        ball = o[_BALL]
+        phase = self._phase(o)
+        if phase == "lift":
+            return goal, True
+        if phase in ("close", "descend"):
+            return ball, phase == "close"
+        return ball + np.array([0.0, 0.0, PRE_GRASP_HEIGHT]), False
+
+    def _act(self, o: np.ndarray, goal: np.ndarray) -> np.ndarray:
+        mode = self.mode
+        if isinstance(mode, ViaSequence):
+            return self._via_sequence(o)
+        target, close = self._target(o, goal)
+        if isinstance(mode, ViaPoint):
+            if self._phase(o) == "descend":
+                close = True                               # close as soon as the hand is at the ball
+            return self._via_point(o, target, close)
+        hand = o[_HAND]
+        if isinstance(mode, EEDelta):
+            step = np.clip(_cylindrical_step(hand, target, mode.max_step) / mode.max_step, -1, 1)
+            if self._phase(o) == "close":
+                step[:] = 0.0
+            return np.array([*step, 0.0, 1.0 if close else -1.0], dtype=np.float32)
+        if isinstance(mode, JointDelta):
+            return self._joint_delta(o, target, close, mode)
+        raise TypeError(f"no reference policy for action mode {type(mode).__name__}")
+
+    def _via_point(self, o, target, close) -> np.ndarray:
+        mode: ViaPoint = self.mode
+        a = np.zeros(mode.space.shape, dtype=np.float32)
+        if mode.frame == "world":
+            a[:3] = mode.workspace.to_action(target)
+        else:
+            a[:3] = _cylindrical_step(o[_HAND], target, mode.max_delta) / mode.max_delta
+        k = 3
+        if mode.orientation == "top_down":
+            a[3] = 0.0                                     # yaw 0
+            k = 4
+        else:
+            a[3:6] = (1.0, 0.0, 0.0)                       # roll π, pitch 0, yaw 0: pointing down
+            k = 6
+        a[k] = 1.0 if close else -1.0
+        if mode.variable_duration:
+            a[k + 1] = (mode.duration - 0.5) / 0.75 - 1.0
+        return np.clip(a, -1, 1)
+
+    def _via_sequence(self, o) -> np.ndarray:
+        mode: ViaSequence = self.mode
+        hand, ball = o[_HAND], o[_BALL]
+        pre = ball + np.array([0.0, 0.0, PRE_GRASP_HEIGHT])
+        K = mode.n_points
+        if K == 1:
+            pts = [ball]
+        else:
+            # via-point 1: halfway over, at the home height; via-point 2 (if K >= 3): pre-grasp
+            mid = 0.5 * (hand + pre)
+            mid[2] = max(hand[2], pre[2])
+            pts = ([mid] + [pre] * (K - 2) + [ball])[:K]
+        return mode.encode(pts, np.zeros(K), np.ones(K))
+
+    def _joint_delta(self, o, target, close, mode: JointDelta) -> np.ndarray:
+        q, hand = o[:6], o[_HAND]
+        step = _cylindrical_step(hand, target, 0.02)
+        if self._phase(o) == "close":
+            step[:] = 0.0
+        dq = np.zeros(6)
+        try:
+            q_t = self.arm.ik_closest(Robot.top_down_pose(hand + step, 0.0), q)
+            dq = np.clip((q_t - q) / mode.max_step, -1, 1)
+        except UnreachablePose:
+            pass
+        return np.array([*dq, 1.0 if close else -1.0], dtype=np.float32)
+
+
+def _cylindrical_step(hand: np.ndarray, target: np.ndarray, max_step: float) -> np.ndarray:
+    """A Cartesian step (m) of at most ``max_step`` per axis that moves the hand towards the
+    target in cylindrical coordinates about the base axis (radius, arc, height), so the path
+    stays inside the annulus the top-down grasps live in instead of cutting a chord towards
+    the base, where the elbow runs out of range."""
+    rho, phi = np.hypot(hand[0], hand[1]), np.arctan2(hand[1], hand[0])
+    rho_t, phi_t = np.hypot(target[0], target[1]), np.arctan2(target[1], target[0])
+    d_cyl = np.array([rho_t - rho, rho * ((phi_t - phi + np.pi) % (2 * np.pi) - np.pi), target[2] - hand[2]])
+    d_cyl *= min(1.0, max_step / max(np.abs(d_cyl).max(), 1e-12))
+    radial = np.array([np.cos(phi), np.sin(phi), 0.0])
+    tangent = np.array([-np.sin(phi), np.cos(phi), 0.0])
+    step = d_cyl[0] * radial + d_cyl[1] * tangent + np.array([0.0, 0.0, d_cyl[2]])
+    return np.clip(step, -max_step, max_step)

@@ -1,0 +1,120 @@
+"""The planner-only reference policy, evaluation statistics and training plumbing."""
+
+import json
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from stable_baselines3.common.vec_env import DummyVecEnv
+
+import arm6r_gym  # noqa: F401
+from arm6r_gym.agents import PlannerPolicy
+from arm6r_gym.agents.evaluate import evaluate, wilson_interval
+from arm6r_gym.agents.train import TrainArgs, check_env_id, load_hyperparams, parse_overrides, train
+
+MODES = ["ViaPoint", "ViaSequence", "EEDelta", "JointDelta"]
+
+
+def _episode(env, policy, seed):
+    obs, _ = env.reset(seed=seed)
+    while True:
+        action, _ = policy.predict(obs, deterministic=True)
+        assert env.action_space.contains(action)
+        obs, _, term, trunc, info = env.step(action)
+        if term or trunc:
+            return info["is_success"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("mode", ["ViaPoint", "ViaSequence"])
+@pytest.mark.parametrize("interpolation", ["cubic", "quintic"])
+def test_planner_succeeds_on_unseen_seeds(mode, interpolation):
+    # seeds far from the ones used while writing the policy (500-530)
+    report = evaluate(f"Arm6RBallGrasp{mode}-v0", "planner", episodes=100, seed=70_000,
+                      interpolation=interpolation, progress=False)
+    assert report["success_rate"] >= 0.97, report
+    assert report["ik_failures_per_episode"] == 0
+
+
+@pytest.mark.parametrize("mode", ["EEDelta", "JointDelta"])
+def test_low_level_planners_succeed(mode):
+    env = gym.make(f"Arm6RBallGrasp{mode}-v0")
+    policy = PlannerPolicy(env)
+    wins = sum(_episode(env, policy, 80_000 + i) for i in range(15))
+    env.close()
+    assert wins >= 14
+
+
+@pytest.mark.parametrize("frame,orientation,variable", [("hand", "top_down", False),
+                                                         ("world", "full", True)])
+def test_planner_handles_viapoint_options(frame, orientation, variable):
+    env = gym.make("Arm6RBallGraspViaPoint-v0", frame=frame, orientation=orientation,
+                   variable_duration=variable)
+    policy = PlannerPolicy(env)
+    assert sum(_episode(env, policy, 90_000 + i) for i in range(5)) >= 5
+    env.close()
+
+
+def test_planner_predicts_on_batched_vecenv_observations():
+    venv = DummyVecEnv([lambda: gym.make("Arm6RBallGraspViaPoint-v0") for _ in range(3)])
+    venv.seed(3)
+    obs = venv.reset()
+    policy = PlannerPolicy(venv)
+    actions, state = policy.predict(obs)
+    assert actions.shape == (3, 5) and state is None
+    single = PlannerPolicy(gym.make("Arm6RBallGraspViaPoint-v0"))
+    for k in range(3):
+        one = {key: value[k] for key, value in obs.items()}
+        np.testing.assert_array_equal(single.predict(one)[0], actions[k])
+    venv.close()
+
+
+def test_wilson_interval():
+    lo, hi = wilson_interval(98, 100)
+    assert lo < 0.98 < hi and 0.92 < lo < 0.94 and 0.99 < hi < 1.0
+    assert wilson_interval(0, 10)[0] == 0.0 and wilson_interval(10, 10)[1] == 1.0
+
+
+def test_evaluate_report_keys_and_determinism():
+    a = evaluate("Arm6RBallGraspViaPoint-v0", "planner", episodes=3, seed=5, progress=False)
+    b = evaluate("Arm6RBallGraspViaPoint-v0", "planner", episodes=3, seed=5, progress=False)
+    for key in ("env_id", "policy", "episodes", "success_rate", "success_ci95", "mean_return",
+                "mean_length", "ik_failures_per_episode", "wall_time_s", "sim_time_s"):
+        assert key in a
+    assert a["sim_time_s"] == b["sim_time_s"] and a["mean_return"] == b["mean_return"]
+    r = evaluate("Arm6RBallGraspEEDelta-v0", "random", episodes=2, seed=0, progress=False, n_envs=2)
+    assert r["episodes"] == 2 and r["mean_length"] == 100
+
+
+def test_unknown_env_id_suggests_the_nearest():
+    with pytest.raises(ValueError, match="Arm6RBallGraspViaPoint-v0"):
+        check_env_id("Arm6RBallGraspViaPiont-v0")
+
+
+def test_hyperparameters_and_overrides():
+    hp = load_hyperparams("sac", "Arm6RBallGraspViaPoint-v0")
+    assert hp["her"]["goal_selection_strategy"] == "future" and hp["policy"] == "MultiInputPolicy"
+    assert parse_overrides(["learning_rate=3e-4", "her=null", "policy_kwargs={net_arch: [16]}"]) == {
+        "learning_rate": 3e-4, "her": None, "policy_kwargs": {"net_arch": [16]}}
+    with pytest.raises(ValueError, match="key=value"):
+        parse_overrides(["learning_rate"])
+
+
+def test_train_sac_her_tiny_and_resume(tmp_path):
+    run = tmp_path / "run"
+    # HER on the sparse ViaPoint id (episodes of <= 10 steps, so learning can start early)
+    args = TrainArgs(env="Arm6RBallGraspViaPoint-v0", algo="sac", out=str(run), timesteps=40,
+                     hp=["learning_starts=12", "eval_freq=30", "eval_episodes=1", "buffer_size=1000",
+                         "batch_size=16", "policy_kwargs={net_arch: [16]}"],
+                     progress=False, checkpoint_freq=20)
+    train(args, argv=["arm6r", "train"])
+    for name in ("config.yml", "args.yml", "command.txt", "model.zip", "best_model.zip", "progress.csv"):
+        assert (run / name).exists(), name
+    assert list((run / "checkpoints").glob("model_*_steps.zip"))
+    assert list((run / "checkpoints").glob("model_replay_buffer_*_steps.pkl"))
+    with pytest.raises(FileExistsError, match="--force"):
+        train(args)
+    args.resume, args.timesteps = True, 30
+    train(args, argv=["arm6r", "train", "--resume"])
+    summary = json.loads((run / "summary.json").read_text())
+    assert summary["timesteps"] >= 60, "resumed from the checkpoint instead of starting over"
