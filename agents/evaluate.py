@@ -12,7 +12,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-
 from arm6r_gym.agents.train import check_env_id, make_env
 
 __all__ = ["RandomPolicy", "evaluate", "format_report", "load_policy", "wilson_interval"]
@@ -69,25 +68,28 @@ def load_policy(spec: str, env, seed: int = 0):
         saved = data.get(name)
         if saved is not None and saved != getattr(env, name):
             raise ValueError(f"{path}: model {name} {saved} does not match the env's {getattr(env, name)}")
-    algo = _algo_of(path)
-    return algo.load(path, device="cpu")
+    return _load_any(path)
 
 
-def _algo_of(path: Path):
-    """The SB3 class that saved ``path`` (from its stored policy class)."""
+def _load_any(path: Path):
+    """Load an SB3 (or sb3-contrib) model without knowing which algorithm saved it: the
+    policy class stored in the zip decides, and each candidate's ``load`` checks it."""
     import stable_baselines3 as sb3
-    from stable_baselines3.common.save_util import load_from_zip_file
 
-    data, _, _ = load_from_zip_file(path, device="cpu", load_data=True)
-    module = getattr(data.get("policy_class"), "__module__", "")
-    for name in ("ppo", "sac", "td3", "a2c", "ddpg", "dqn"):
-        if f".{name}." in module or module.endswith(f".{name}.policies"):
-            return getattr(sb3, name.upper())
-    if "sb3_contrib" in module:
+    candidates = [sb3.PPO, sb3.SAC, sb3.TD3, sb3.A2C, sb3.DDPG]
+    try:
         import sb3_contrib
 
-        return sb3_contrib.TQC
-    raise ValueError(f"{path}: cannot tell which algorithm saved this model ({module})")
+        candidates.append(sb3_contrib.TQC)
+    except ImportError:
+        pass
+    errors = []
+    for cls in candidates:
+        try:
+            return cls.load(path, device="cpu")
+        except Exception as err:  # noqa: BLE001 - a wrong class raises many kinds of error
+            errors.append(f"{cls.__name__}: {type(err).__name__}")
+    raise ValueError(f"{path}: no Stable-Baselines3 algorithm could load it ({'; '.join(errors)})")
 
 
 def evaluate(env_id: str, policy: str = "planner", episodes: int = 100, seed: int = 1000,
@@ -106,7 +108,7 @@ def evaluate(env_id: str, policy: str = "planner", episodes: int = 100, seed: in
     if n_envs > 1:
         return _evaluate_vec(env_id, pol, policy, episodes, seed, n_envs, kwargs, progress)
     if video:
-        kwargs["render_mode"] = "rgb_array"
+        kwargs.update(render_mode="rgb_array", render_width=320, render_height=240)
     env = make_env(env_id, **kwargs)
     from tqdm.auto import tqdm
 
@@ -117,7 +119,7 @@ def evaluate(env_id: str, policy: str = "planner", episodes: int = 100, seed: in
         obs, _ = env.reset(seed=seed + i)
         record = video is not None and i < video_episodes
         if record:
-            env.unwrapped.sim.on_control_period = lambda sim=env.unwrapped.sim: frames.append(sim.render(320, 240))
+            env.unwrapped.sim.on_control_period = lambda: frames.append(env.render())
             frames.append(env.render())
         done = False
         ep = _Episode()

@@ -13,9 +13,9 @@ observations of a VecEnv and recovers when a grasp misses.
 from __future__ import annotations
 
 import numpy as np
-
 from arm6r_gym.envs.actions import EEDelta, JointDelta, ViaPoint, ViaSequence
 from arm6r_gym.envs.robot import Robot
+
 from arm6r_gym.kinematics import UnreachablePose
 from arm6r_gym.robot import Arm6R
 
@@ -37,9 +37,13 @@ def _unwrap(env):
 class PlannerPolicy:
     """Scripted reference policy for any arm6r-gym env; SB3's ``predict`` signature."""
 
-    def __init__(self, env):
-        self.mode, self.arm = _unwrap(env)
-        self.arm: Arm6R
+    def __init__(self, env=None, *, action_mode=None, arm: Arm6R | None = None):
+        """From an env (gym, wrapped or VecEnv), or from an action mode and an arm directly."""
+        if env is not None:
+            action_mode, arm = _unwrap(env)
+        if action_mode is None or arm is None:
+            raise ValueError("PlannerPolicy needs an env, or both action_mode= and arm=")
+        self.mode, self.arm = action_mode, arm
         self.max_opening = self.arm.gripper.max_opening
 
     # ------------------------------------------------------------------ SB3 API

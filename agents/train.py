@@ -24,11 +24,9 @@ import time
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import yaml
-
 from arm6r_gym.envs import ENV_IDS
 
 __all__ = ["ALGOS", "TrainArgs", "check_env_id", "load_hyperparams", "make_env", "train"]
@@ -178,10 +176,9 @@ def _algo_kwargs(hp: dict, env, algo: str) -> dict:
 
 def train(args: TrainArgs, argv: list[str] | None = None) -> Path:
     """Train, evaluate periodically, checkpoint; returns the run folder."""
+    import torch
     from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback, EvalCallback
     from stable_baselines3.common.logger import configure
-
-    import torch
 
     check_env_id(args.env)
     torch.set_num_threads(args.threads)

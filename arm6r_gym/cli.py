@@ -53,6 +53,59 @@ def cmd_eval(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_plot(args: argparse.Namespace) -> int:
+    from arm6r_gym.experiments import plot_trajectory, scenario_from_seed, scenario_from_yaml
+
+    sc = scenario_from_yaml(args.via) if args.via else scenario_from_seed(args.seed)
+    _check_out(args.out, (".png",), args.force)
+    print(f"wrote {plot_trajectory(sc, args.out, joint=args.joint, dt=args.dt)}")
+    return 0
+
+
+def cmd_compare(args: argparse.Namespace) -> int:
+    import json
+
+    from arm6r_gym.experiments import compare_planners, format_comparison
+
+    if args.n < 1:
+        raise ValueError(f"--n must be >= 1, got {args.n}")
+    if args.json:
+        _check_out(args.json, (".json",), args.force)
+    results = compare_planners(n=args.n, seed=args.seed, progress=not args.no_progress)
+    print(format_comparison(results))
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump(results, f, indent=2)
+    return 0
+
+
+def cmd_demo(args: argparse.Namespace) -> int:
+    from arm6r_gym.demo import make_demo
+
+    _check_out(args.out, (".gif", ".mp4"), args.force)
+    summary = make_demo(args.out, interpolation=args.interpolation, seed=args.seed)
+    print(f"wrote {summary['path']} ({summary['frames']} frames, grasp "
+          f"{'succeeded' if summary['success'] else 'failed'})")
+    return 0
+
+
+def cmd_gui(args: argparse.Namespace) -> int:
+    from arm6r_gym.gui import run_gui
+
+    return run_gui(robot_config=args.robot_config, control_period=args.control_period,
+                   exit_after=args.exit_after, screenshot=args.screenshot, ball_seed=args.seed)
+
+
+def _check_out(path: str, suffixes: tuple[str, ...], force: bool) -> None:
+    from pathlib import Path
+
+    p = Path(path)
+    if p.suffix.lower() not in suffixes:
+        raise ValueError(f"{path}: the output must end in {' or '.join(suffixes)}")
+    if p.exists() and not force:
+        raise FileExistsError(f"{path} exists; pass --force to overwrite it")
+
+
 def _add_common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--env", default="Arm6RBallGraspViaPoint-v0", help="environment id")
     p.add_argument("--interpolation", choices=["cubic", "quintic"], default="quintic",
@@ -102,6 +155,43 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", default=None, metavar="PATH", help="write the results as JSON")
     p.add_argument("--video", default=None, metavar="PATH", help="GIF or MP4 of the first episodes")
     p.set_defaults(func=cmd_eval)
+
+    p = sub.add_parser("plot", help="figures of the source's results", formatter_class=fmt)
+    p.add_argument("what", choices=["trajectory"], help="trajectory: joint angle/velocity/acceleration, "
+                   "cubic beside quintic")
+    p.add_argument("--out", required=True, help="PNG file to write")
+    p.add_argument("--joint", type=int, default=3, help="joint to plot (1-6)")
+    p.add_argument("--via", default=None, metavar="YAML",
+                   help="via-points file (times + joints_deg or poses); default: the reference policy's "
+                        "ball-grasp scenario for --seed")
+    p.add_argument("--seed", type=int, default=0, help="ball of the ball-grasp scenario")
+    p.add_argument("--dt", type=float, default=0.05, help="sampling period, s (the source's 50 ms)")
+    p.add_argument("--force", action="store_true", help="overwrite an existing file")
+    p.set_defaults(func=cmd_plot)
+
+    p = sub.add_parser("compare-planners", help="cubic vs quintic executed in PyBullet", formatter_class=fmt)
+    p.add_argument("--n", type=int, default=100, help="number of random ball-grasp scenarios")
+    p.add_argument("--seed", type=int, default=0, help="seed of the first scenario")
+    p.add_argument("--json", default=None, metavar="PATH", help="write the results as JSON")
+    p.add_argument("--force", action="store_true", help="overwrite an existing JSON file")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_compare)
+
+    p = sub.add_parser("demo", help="headless GIF/MP4 of the reference ball grasp", formatter_class=fmt)
+    p.add_argument("--out", required=True, help="GIF or MP4 file to write")
+    p.add_argument("--interpolation", choices=["cubic", "quintic"], default="quintic", help="polynomial")
+    p.add_argument("--seed", type=int, default=0, help="ball position seed")
+    p.add_argument("--force", action="store_true", help="overwrite an existing file")
+    p.set_defaults(func=cmd_demo)
+
+    p = sub.add_parser("gui", help="the source's interactive simulator in the PyBullet GUI",
+                       formatter_class=fmt)
+    p.add_argument("--robot-config", default=None, help="robot YAML (default: the source's arm)")
+    p.add_argument("--control-period", type=float, default=0.05, help="setpoint period, s")
+    p.add_argument("--exit-after", type=float, default=None, metavar="SECONDS", help="quit after this long")
+    p.add_argument("--screenshot", default=None, metavar="PNG", help="save the screen just before quitting")
+    p.add_argument("--seed", type=int, default=0, help="seed of the ball positions")
+    p.set_defaults(func=cmd_gui)
     return parser
 
 
@@ -113,7 +203,7 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     try:
         return int(args.func(args) or 0)
-    except (ValueError, FileNotFoundError, FileExistsError, ImportError) as err:
+    except (ValueError, FileNotFoundError, FileExistsError, ImportError, RuntimeError) as err:
         print(f"arm6r {args.command}: error: {err}", file=sys.stderr)
         return 2
 

@@ -15,7 +15,7 @@ from arm6r_gym.kinematics import BRANCH_NAMES
 from arm6r_gym.robot import Arm6R
 from arm6r_gym.sim import Simulator
 
-__all__ = ["Arm6RBallGraspEnv", "HOME_HAND_POSITION"]
+__all__ = ["Arm6RBallGraspEnv", "HOME_HAND_POSITION", "observe"]
 
 #: Where the hand waits, pointing down, at the start of every episode (m).
 HOME_HAND_POSITION = (0.48, 0.0, 0.22)
@@ -207,13 +207,7 @@ class Arm6RBallGraspEnv(gym.Env):
         return np.clip(a, -1.0, 1.0)
 
     def _get_obs(self) -> dict:
-        q, qd = self.robot.joints()
-        T = self.robot.hand_pose()
-        ball, ball_v = self.sim.ball_state()
-        obs = np.concatenate([q, qd, T[:3, 3], T[:3, 0], T[:3, 2], [self.robot.gripper_opening()],
-                              ball, ball_v, ball - T[:3, 3]]).astype(np.float32)
-        return {"observation": obs, "achieved_goal": ball.astype(np.float32),
-                "desired_goal": self.task.goal.astype(np.float32)}
+        return observe(self.robot, self.task.goal)
 
     def _judge(self, obs: dict, info: dict):
         info["hand_ball_distance"] = float(np.linalg.norm(obs["observation"][-3:]))
@@ -225,6 +219,17 @@ class Arm6RBallGraspEnv(gym.Env):
         reward = float(self.compute_reward(obs["achieved_goal"], obs["desired_goal"], info))
         terminated = (success and self.terminate_on_success) or self.action_mode.one_shot
         return reward, terminated, info
+
+
+def observe(robot: Robot, goal: np.ndarray) -> dict:
+    """The Dict observation of the env for a robot's world and a goal (m)."""
+    q, qd = robot.joints()
+    T = robot.hand_pose()
+    ball, ball_v = robot.sim.ball_state()
+    obs = np.concatenate([q, qd, T[:3, 3], T[:3, 0], T[:3, 2], [robot.gripper_opening()],
+                          ball, ball_v, ball - T[:3, 3]]).astype(np.float32)
+    return {"observation": obs, "achieved_goal": ball.astype(np.float32),
+            "desired_goal": np.asarray(goal, dtype=np.float32)}
 
 
 def _fill_docstring():

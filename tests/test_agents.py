@@ -5,12 +5,12 @@ import json
 import gymnasium as gym
 import numpy as np
 import pytest
-from stable_baselines3.common.vec_env import DummyVecEnv
-
-import arm6r_gym  # noqa: F401
 from arm6r_gym.agents import PlannerPolicy
 from arm6r_gym.agents.evaluate import evaluate, wilson_interval
 from arm6r_gym.agents.train import TrainArgs, check_env_id, load_hyperparams, parse_overrides, train
+from stable_baselines3.common.vec_env import DummyVecEnv
+
+import arm6r_gym  # noqa: F401
 
 MODES = ["ViaPoint", "ViaSequence", "EEDelta", "JointDelta"]
 

@@ -343,14 +343,28 @@ class Simulator:
             torques=np.array(torques).reshape(-1, 6), qd=np.array(velocities).reshape(-1, 6))
 
     # ------------------------------------------------------------------ rendering
-    def render(self, width: int = 480, height: int = 360, target=(0.35, 0.0, 0.2),
-               distance: float = 1.25, yaw: float = 50.0, pitch: float = -25.0) -> np.ndarray:
-        """An RGB image (height, width, 3) uint8 from PyBullet's TinyRenderer (works headless)."""
-        c = self.client
-        view = c.computeViewMatrixFromYawPitchRoll(list(target), distance, yaw, pitch, 0, 2)
-        proj = c.computeProjectionMatrixFOV(50, width / height, 0.05, 5.0)
-        _, _, rgba, _, _ = c.getCameraImage(width, height, view, proj,
-                                            renderer=pybullet.ER_TINY_RENDERER)
+    def camera(self, width: int, height: int, target=(0.35, 0.0, 0.2), distance: float = 1.25,
+               yaw: float = 50.0, pitch: float = -25.0) -> tuple[list, list]:
+        """PyBullet view and projection matrices (column-major, 16 floats each)."""
+        view = self.client.computeViewMatrixFromYawPitchRoll(list(target), distance, yaw, pitch, 0, 2)
+        proj = self.client.computeProjectionMatrixFOV(50, width / height, 0.05, 5.0)
+        return view, proj
+
+    @staticmethod
+    def project(points: np.ndarray, view, proj, width: int, height: int) -> np.ndarray:
+        """Pixel coordinates (N, 2) of world points (N, 3) m in an image from :meth:`camera`."""
+        V = np.asarray(view).reshape(4, 4).T
+        P = np.asarray(proj).reshape(4, 4).T
+        hom = np.column_stack([points, np.ones(len(points))]) @ (P @ V).T
+        ndc = hom[:, :3] / hom[:, 3:4]
+        return np.column_stack([(ndc[:, 0] + 1) * 0.5 * width, (1 - ndc[:, 1]) * 0.5 * height])
+
+    def render(self, width: int = 480, height: int = 360, **camera) -> np.ndarray:
+        """An RGB image (height, width, 3) uint8 from PyBullet's TinyRenderer (works headless);
+        ``camera`` keywords as :meth:`camera`."""
+        view, proj = self.camera(width, height, **camera)
+        _, _, rgba, _, _ = self.client.getCameraImage(width, height, view, proj,
+                                                      renderer=pybullet.ER_TINY_RENDERER)
         return np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[..., :3]
 
     def draw_path(self, points: np.ndarray, color=(0.1, 0.4, 0.9), width: float = 2.0) -> list[int]:

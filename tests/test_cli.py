@@ -1,0 +1,154 @@
+"""The command line, run for real in subprocesses on tiny budgets (rl-zoo style)."""
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import arm6r_gym
+from arm6r_gym import cli
+
+SUBCOMMANDS = ["train", "eval", "plot", "compare-planners", "demo", "gui", "bench"]
+
+
+def arm6r(*args, cwd=None, timeout=600, env=None):
+    return subprocess.run([sys.executable, "-m", "arm6r_gym.cli", *args], capture_output=True, text=True,
+                          cwd=cwd, timeout=timeout, env=env)
+
+
+def test_version_and_help():
+    r = arm6r("--version")
+    assert r.returncode == 0 and arm6r_gym.__version__ in r.stdout
+    for sub in SUBCOMMANDS:
+        r = arm6r(sub, "--help")
+        assert r.returncode == 0 and "usage: arm6r" in r.stdout, sub
+
+
+def test_eval_planner_json(tmp_path):
+    out = tmp_path / "eval.json"
+    r = arm6r("eval", "--env", "Arm6RBallGraspViaPoint-v0", "--policy", "planner", "--episodes", "3",
+              "--json", str(out), "--no-progress")
+    assert r.returncode == 0, r.stderr
+    assert "success rate" in r.stdout and "95% CI" in r.stdout
+    data = json.loads(out.read_text())
+    for key in ("env_id", "policy", "episodes", "success_rate", "success_ci95", "mean_return", "mean_length",
+                "ik_failures_per_episode", "wall_time_s", "sim_time_s"):
+        assert key in data
+    assert data["episodes"] == 3 and len(data["success_ci95"]) == 2
+
+
+def test_eval_video(tmp_path):
+    out = tmp_path / "ep.gif"
+    r = arm6r("eval", "--env", "Arm6RBallGraspViaPoint-v0", "--episodes", "1", "--video", str(out), "--no-progress")
+    assert r.returncode == 0, r.stderr
+    assert out.stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("args,message", [
+    (["eval", "--env", "Arm6RBallGraspViaPiont-v0"], "did you mean 'Arm6RBallGraspViaPoint-v0'"),
+    (["eval", "--policy", "missing.zip"], "model file not found"),
+    (["train", "--env", "Arm6RBallGraspJointDelta-v1"], "did you mean"),
+    (["plot", "trajectory", "--out", "x.jpg"], "must end in .png"),
+    (["demo", "--out", "x.avi"], "must end in .gif or .mp4"),
+])
+def test_errors_exit_non_zero_with_one_line(tmp_path, args, message):
+    r = arm6r(*args, cwd=tmp_path)
+    assert r.returncode != 0
+    last = r.stderr.strip().splitlines()[-1]
+    assert message in last and last.startswith("arm6r"), r.stderr
+
+
+@pytest.mark.slow
+def test_ppo_train_save_load_eval_round_trip(tmp_path):
+    run = tmp_path / "run"
+    r = arm6r("train", "--env", "Arm6RBallGraspJointDelta-v0", "--algo", "ppo", "--timesteps", "2000",
+              "--n-envs", "1", "--hp", "n_steps=512", "batch_size=64", "eval_freq=1000", "eval_episodes=2",
+              "policy_kwargs={net_arch: [16]}", "--out", str(run), "--no-progress")
+    assert r.returncode == 0, r.stderr
+    assert (run / "command.txt").read_text().startswith("arm6r train")
+    assert (run / "config.yml").exists() and (run / "args.yml").exists()
+    r = arm6r("train", "--env", "Arm6RBallGraspJointDelta-v0", "--algo", "ppo", "--timesteps", "10",
+              "--out", str(run), "--no-progress")
+    assert r.returncode != 0 and "--force" in r.stderr, "an existing run folder is never overwritten"
+    out = tmp_path / "eval.json"
+    r = arm6r("eval", "--env", "Arm6RBallGraspJointDelta-v0", "--policy", str(run / "model.zip"),
+              "--episodes", "2", "--json", str(out), "--no-progress")
+    assert r.returncode == 0, r.stderr
+    assert json.loads(out.read_text())["mean_length"] == 100
+    # a model whose spaces do not match the env is refused with a one-line reason
+    r = arm6r("eval", "--env", "Arm6RBallGraspViaPoint-v0", "--policy", str(run / "model.zip"),
+              "--episodes", "1", "--no-progress")
+    assert r.returncode != 0 and "does not match" in r.stderr.strip().splitlines()[-1]
+
+
+def test_plot_trajectory_from_seed_and_yaml(tmp_path):
+    out = tmp_path / "joint3.png"
+    assert cli.main(["plot", "trajectory", "--out", str(out), "--seed", "1"]) == 0
+    assert out.stat().st_size > 20_000
+    assert cli.main(["plot", "trajectory", "--out", str(out)]) == 2, "exists: needs --force"
+    via = tmp_path / "via.yaml"
+    via.write_text("times: [0, 1, 2, 3]\njoints_deg:\n  - [0, 10, -60, -40, 90, 0]\n"
+                   "  - [10, 20, -70, -40, 90, 10]\n  - [20, 10, -60, -40, 90, 0]\n  - [30, 0, -50, -40, 90, 0]\n")
+    assert cli.main(["plot", "trajectory", "--out", str(out), "--via", str(via), "--joint", "2", "--force"]) == 0
+    via.write_text("times: [0, 1]\nposes: [[0.5, 0, 0.2, 180, 0, 0], [0.45, 0.1, 0.1, 180, 0, 30]]\ncolour: red\n")
+    assert cli.main(["plot", "trajectory", "--out", str(out), "--via", str(via), "--force"]) == 2
+
+
+def test_compare_planners_tiny(tmp_path, capsys):
+    out = tmp_path / "cmp.json"
+    assert cli.main(["compare-planners", "--n", "3", "--json", str(out), "--no-progress"]) == 0
+    text = capsys.readouterr().out
+    assert "cubic / quintic" in text and "source's conclusion" in text
+    data = json.loads(out.read_text())
+    for setting in data["settings"].values():
+        # independent truth: the quintic's acceleration is continuous, the cubic's is not
+        assert setting["quintic"]["accel_jump"]["mean"] < 1e-9 < setting["cubic"]["accel_jump"]["mean"]
+        assert np.isfinite(setting["cubic"]["work"]["mean"]) and setting["cubic"]["work"]["mean"] > 0
+
+
+def test_demo_gif(tmp_path):
+    import imageio.v2 as imageio
+
+    out = tmp_path / "demo.gif"
+    assert cli.main(["demo", "--out", str(out), "--seed", "2"]) == 0
+    frames = imageio.mimread(out)
+    assert len(frames) > 20 and np.asarray(frames[0]).std() > 5
+
+
+def test_gui_controller_without_display():
+    from arm6r_gym import Arm6R
+    from arm6r_gym.gui import GuiController
+    from arm6r_gym.sim import Simulator
+
+    with Simulator(Arm6R.default()) as sim:
+        g = GuiController(sim)
+        q = [10, 20, -30, 0, 45, 0]
+        assert g.update({"mode": 0, **{f"q{i + 1}": v for i, v in enumerate(q)}}).startswith("FK")
+        np.testing.assert_allclose(g.q, np.radians(q))
+        pose = {"x": 0.5, "y": 0.1, "z": 0.2, "roll": 180, "pitch": 0, "yaw": 30}
+        text = g.update({"mode": 1, **pose, "branch": 0})
+        assert "valid solutions" in text and "least joint change" in text
+        np.testing.assert_allclose(sim.arm.fk(g.q)[:3, 3], [0.5, 0.1, 0.2], atol=1e-9)
+        assert "unreachable (out of reach)" in g.update({"mode": 1, **pose, "x": 2.5, "branch": 0})
+        assert "ball grasp (cubic): success" in g.update({"mode": 2, "go": 1.0, "quintic": 0})
+        assert "ball grasp (quintic): success" in g.update({"mode": 2, "go": 2.0, "quintic": 1})
+
+
+@pytest.mark.skipif(shutil.which("xvfb-run") is None, reason="needs Xvfb (.ci/run installs it)")
+def test_gui_starts_under_xvfb_and_shows_something(tmp_path):
+    from PIL import Image
+
+    shot = tmp_path / "gui.png"
+    env = dict(os.environ)
+    env.pop("DISPLAY", None)
+    r = subprocess.run(["xvfb-run", "-a", "-s", "-screen 0 1280x800x24", sys.executable, "-m", "arm6r_gym.cli",
+                        "gui", "--exit-after", "6", "--screenshot", str(shot)],
+                       capture_output=True, text=True, timeout=180, env=env)
+    assert r.returncode == 0, r.stderr[-2000:]
+    img = np.asarray(Image.open(shot).convert("RGB"), dtype=float)
+    assert img.std() > 20, "the screenshot is blank"
+    assert len(np.unique(img.reshape(-1, 3), axis=0)) > 200, "the screenshot shows no scene"
