@@ -23,7 +23,7 @@ def wilson_interval(successes: int, n: int, z: float = 1.959964) -> tuple[float,
         return (0.0, 1.0)
     if successes in (0, n):                            # the closed form, without rounding
         bound = z * z / (n + z * z)
-        return (0.0, 1.0 - bound) if successes == 0 else (bound, 1.0)
+        return (0.0, bound) if successes == 0 else (1.0 - bound, 1.0)
     p = successes / n
     denom = 1 + z * z / n
     centre = (p + z * z / (2 * n)) / denom

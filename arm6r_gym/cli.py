@@ -56,8 +56,15 @@ def cmd_eval(args: argparse.Namespace) -> int:
 def cmd_plot(args: argparse.Namespace) -> int:
     from arm6r_gym.experiments import plot_trajectory, scenario_from_seed, scenario_from_yaml
 
-    sc = scenario_from_yaml(args.via) if args.via else scenario_from_seed(args.seed)
     _check_out(args.out, (".png",), args.force)
+    if args.what == "curves":
+        from arm6r_gym.agents.curves import plot_learning_curves
+
+        if not args.runs:
+            raise ValueError("plot curves needs --runs RUN_FOLDER [RUN_FOLDER ...]")
+        print(f"wrote {plot_learning_curves(args.runs, args.out)}")
+        return 0
+    sc = scenario_from_yaml(args.via) if args.via else scenario_from_seed(args.seed)
     print(f"wrote {plot_trajectory(sc, args.out, joint=args.joint, dt=args.dt)}")
     return 0
 
@@ -157,8 +164,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_eval)
 
     p = sub.add_parser("plot", help="figures of the source's results", formatter_class=fmt)
-    p.add_argument("what", choices=["trajectory"], help="trajectory: joint angle/velocity/acceleration, "
-                   "cubic beside quintic")
+    p.add_argument("what", choices=["trajectory", "curves"], help="trajectory: joint angle/velocity/"
+                   "acceleration, cubic beside quintic; curves: learning curves of run folders")
+    p.add_argument("--runs", nargs="*", default=[], help="run folders (for curves)")
     p.add_argument("--out", required=True, help="PNG file to write")
     p.add_argument("--joint", type=int, default=3, help="joint to plot (1-6)")
     p.add_argument("--via", default=None, metavar="YAML",

@@ -44,7 +44,8 @@ def make_demo(out: str | Path, interpolation: str = "quintic", seed: int = 0, wi
         draw.line([tuple(p) for p in path_px], fill=(30, 90, 230), width=2)
         for k, (x, y) in enumerate(via_px):
             r = 4
-            draw.ellipse([x - r, y - r, x + r, y + r], outline=(20, 20, 20), fill=(255, 200, 0) if k else (120, 220, 120))
+            colour = (255, 200, 0) if k else (120, 220, 120)
+            draw.ellipse([x - r, y - r, x + r, y + r], outline=(20, 20, 20), fill=colour)
         draw.text((6, 4), f"{interpolation}  t = {sim.time:4.2f} s", fill=(0, 0, 0))
         frames.append(np.asarray(img))
 

@@ -72,7 +72,8 @@ class Arm6RBallGraspEnv(gym.Env):
     ## Rewards
 
     ``reward_type="sparse"``: ``−1`` while the ball is farther than 0.03 m from the goal,
-    else ``0``. ``"dense"``: ``−‖ball − goal‖ − 0.5·‖hand − ball‖``. Both subtract
+    else ``0``. ``"dense"``: ``−‖ball − goal‖ − 0.5·‖hand − ball‖ − 0.25·(1 − held)``, held =
+    both finger pads touch the ball (every term ≤ 0). Both subtract
     ``ik_penalty`` (0.1) on a step whose via-point had no IK solution.
     ``compute_reward(achieved_goal, desired_goal, info)`` is vectorised (HER).
 
@@ -110,7 +111,7 @@ class Arm6RBallGraspEnv(gym.Env):
     ``ik_branch_name``, ``planning_time`` (wall seconds of IK + planning, with
     ``timing_info=True``),
     ``peak_joint_velocity`` / ``_acceleration`` / ``_jerk`` of the planned trajectory,
-    ``tracking_error`` (RMS joint error, rad), ``hand_ball_distance`` (m).
+    ``tracking_error`` (RMS joint error, rad), ``hand_ball_distance`` (m), ``ball_held``.
 
     ## Version History
 
@@ -211,6 +212,7 @@ class Arm6RBallGraspEnv(gym.Env):
 
     def _judge(self, obs: dict, info: dict):
         info["hand_ball_distance"] = float(np.linalg.norm(obs["observation"][-3:]))
+        info["ball_held"] = bool(self.sim.ball_touches_fingers())
         info["ik_branch_name"] = BRANCH_NAMES[info["ik_branch"]] if info.get("ik_branch", -1) >= 0 else ""
         success = bool(self.task.is_success(obs["achieved_goal"], obs["desired_goal"]))
         info["is_success"] = success

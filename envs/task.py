@@ -55,15 +55,18 @@ class BallGraspTask:
     :meth:`compute_reward`, so HER can relabel):
 
     * sparse: ``−1`` if ``d > threshold`` else ``0``, with ``d = ‖ball − goal‖``;
-    * dense: ``−d − hand_weight · ‖hand − ball‖``, the hand term read from ``info``
-      (``hand_ball_distance``, recorded at the step) so it does not depend on the goal;
+    * dense: ``−d − hand_weight · ‖hand − ball‖ − hold_weight · (1 − held)``, ``held`` = both
+      finger pads touch the ball. The hand and hold terms are read from ``info``
+      (``hand_ball_distance``, ``ball_held``, recorded at the step), so they do not depend on
+      the goal and HER relabels correctly. Every term is ≤ 0, so ending the episode on success
+      is never worse than staying in it;
     * both subtract ``ik_penalty`` when ``info["ik_failed"]``.
     """
 
     def __init__(self, hand_position: Callable[[], np.ndarray], reward_type: str = "sparse",
                  ball_radius: float = 0.025, lift_height: float = 0.10,
                  distance_threshold: float = 0.03, ik_penalty: float = 0.1,
-                 hand_weight: float = 0.5, spawn: SpawnRegion | None = None):
+                 hand_weight: float = 0.5, hold_weight: float = 0.25, spawn: SpawnRegion | None = None):
         if reward_type not in ("sparse", "dense"):
             raise ValueError(f"reward_type must be 'sparse' or 'dense', got {reward_type!r}")
         for name, value in (("ball_radius", ball_radius), ("lift_height", lift_height),
@@ -79,6 +82,7 @@ class BallGraspTask:
         self.distance_threshold = distance_threshold
         self.ik_penalty = ik_penalty
         self.hand_weight = hand_weight
+        self.hold_weight = hold_weight
         self.spawn = spawn or SpawnRegion()
         self.goal = np.zeros(3)
         self.ball_start = np.zeros(3)
@@ -101,7 +105,8 @@ class BallGraspTask:
         if self.reward_type == "sparse":
             reward = -(d > self.distance_threshold).astype(np.float64)
         else:
-            reward = -d - self.hand_weight * _info_field(info, "hand_ball_distance", d.shape)
+            reward = (-d - self.hand_weight * _info_field(info, "hand_ball_distance", d.shape)
+                      - self.hold_weight * (1.0 - _info_field(info, "ball_held", d.shape)))
         return reward - self.ik_penalty * _info_field(info, "ik_failed", d.shape)
 
 

@@ -69,10 +69,20 @@ def test_planner_predicts_on_batched_vecenv_observations():
     venv.close()
 
 
+def _wilson_general(k, n, z=1.959964):
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return centre - half, centre + half
+
+
 def test_wilson_interval():
     lo, hi = wilson_interval(98, 100)
     assert lo < 0.98 < hi and 0.92 < lo < 0.94 and 0.99 < hi < 1.0
-    assert wilson_interval(0, 10)[0] == 0.0 and wilson_interval(10, 10)[1] == 1.0
+    for k, n in ((0, 10), (10, 10), (500, 500), (0, 500), (3, 7), (499, 500)):
+        np.testing.assert_allclose(wilson_interval(k, n), _wilson_general(k, n), atol=1e-12)
+    lo, hi = wilson_interval(500, 500)
+    assert 0.99 < lo < 0.995 and hi == 1.0
 
 
 def test_evaluate_report_keys_and_determinism():
@@ -100,6 +110,7 @@ def test_hyperparameters_and_overrides():
         parse_overrides(["learning_rate"])
 
 
+@pytest.mark.filterwarnings("ignore:The last trajectory in the replay buffer will be truncated")
 def test_train_sac_her_tiny_and_resume(tmp_path):
     run = tmp_path / "run"
     # HER on the sparse ViaPoint id (episodes of <= 10 steps, so learning can start early)
@@ -118,3 +129,15 @@ def test_train_sac_her_tiny_and_resume(tmp_path):
     train(args, argv=["arm6r", "train", "--resume"])
     summary = json.loads((run / "summary.json").read_text())
     assert summary["timesteps"] >= 60, "resumed from the checkpoint instead of starting over"
+
+
+@pytest.mark.parametrize("algo", ["td3", "tqc", "ppo"])
+def test_every_algorithm_trains_a_few_steps(tmp_path, algo):
+    if algo == "tqc":
+        pytest.importorskip("sb3_contrib")
+    hp = ["eval_freq=1000", "eval_episodes=1", "policy_kwargs={net_arch: [16]}"]
+    hp += ["n_steps=16", "batch_size=16"] if algo == "ppo" else ["learning_starts=12", "buffer_size=500",
+                                                                   "batch_size=8"]
+    run = train(TrainArgs(env="Arm6RBallGraspViaPoint-v0", algo=algo, out=str(tmp_path / algo), timesteps=32,
+                          n_envs=1, hp=hp, progress=False), argv=["arm6r", "train"])
+    assert (run / "model.zip").exists()

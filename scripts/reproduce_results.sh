@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Regenerates every figure and number the README quotes (except the trained baselines,
+# see scripts/train_baselines.sh). Writes results/*.json and docs/*.{png,gif}.
+# Run from the repository root in an environment where `pip install -e .` was done.
+set -euo pipefail
+mkdir -p results docs
+
+# Reference (planner-only) policy, 500 episodes on seeds 100000.. (never used while writing it)
+for mode in ViaPoint ViaSequence; do
+  for interp in cubic quintic; do
+    arm6r eval --env "Arm6RBallGrasp${mode}-v0" --policy planner --interpolation "$interp" \
+      --episodes 500 --seed 100000 --no-progress --json "results/planner_${mode}_${interp}.json"
+  done
+done
+for mode in EEDelta JointDelta; do
+  arm6r eval --env "Arm6RBallGrasp${mode}-v0" --policy planner --episodes 500 --seed 100000 \
+    --no-progress --json "results/planner_${mode}.json"
+done
+
+# The source's cubic-vs-quintic comparison, measured in the physics
+arm6r compare-planners --n 100 --seed 0 --no-progress --json results/compare_planners.json --force \
+  | tee results/compare_planners.md
+
+# Figures
+arm6r plot trajectory --joint 3 --seed 0 --out docs/joint3_cubic_vs_quintic.png --force
+arm6r demo --interpolation quintic --seed 3 --out docs/ball_grasp_quintic.gif --force
+if command -v xvfb-run >/dev/null; then
+  xvfb-run -a -s "-screen 0 1280x800x24" arm6r gui --exit-after 6 --screenshot docs/gui.png
+fi
+
+# Benchmarks
+arm6r bench --only all | tee results/bench.md
