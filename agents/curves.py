@@ -36,10 +36,9 @@ def load_curve(run: str | Path) -> dict:
 
 def plot_learning_curves(runs: list[str | Path], out: str | Path) -> Path:
     """Two panels: success rate against agent decisions (log scale) and against wall minutes."""
-    import matplotlib
+    from arm6r_gym.plotting import pyplot, save_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
     for run in runs:
@@ -54,9 +53,4 @@ def plot_learning_curves(runs: list[str | Path], out: str | Path) -> Path:
         ax.grid(alpha=0.3)
         ax.set_ylim(-2, 102)
     a.legend(fontsize=8, loc="upper left")
-    fig.tight_layout()
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
+    return save_figure(fig, out)

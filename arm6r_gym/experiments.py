@@ -92,10 +92,9 @@ def scenario_from_yaml(path: str | Path, arm: Arm6R | None = None) -> Scenario:
 def plot_trajectory(scenario: Scenario, out: str | Path, joint: int = 3, dt: float = 0.05) -> Path:
     """The source's figure: joint ``joint`` (1-based) angle, velocity and acceleration against
     time, cubic beside quintic, through the same via-points; via-point times marked."""
-    import matplotlib
+    from arm6r_gym.plotting import pyplot, save_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     if not 1 <= joint <= 6:
         raise ValueError(f"joint must be 1..6, got {joint}")
@@ -125,12 +124,7 @@ def plot_trajectory(scenario: Scenario, out: str | Path, joint: int = 3, dt: flo
             ax.grid(alpha=0.3)
     fig.suptitle(f"Joint {joint} through start, via-point 1, via-point 2 and the ball "
                  f"({scenario.label}); dashed: via-point times", fontsize=10)
-    fig.tight_layout()
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
+    return save_figure(fig, out)
 
 
 # ------------------------------------------------------------------------ comparison

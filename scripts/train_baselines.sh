@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# The trained baselines of the README: the same 45-minute wall-clock budget per run, one core
+# each (torch threads = 1, one env), then 500 evaluation episodes on unseen seeds of the best
+# model, and the learning-curve figure. Runs the three trainings one after another unless
+# PARALLEL=1 (the README's numbers: ViaPoint alone; EEDelta and JointDelta side by side).
+set -euo pipefail
+MINUTES=${MINUTES:-45}
+mkdir -p runs results docs
+
+train() {  # env algo out [extra args]
+  arm6r train --env "$1" --algo "$2" --out "runs/$3" --timesteps 1000000 --max-minutes "$MINUTES" \
+    --seed 1 --no-progress --force "${@:4}" > "runs/$3.log" 2>&1
+}
+train Arm6RBallGraspViaPointDense-v0 sac sac_viapoint_dense
+if [ "${PARALLEL:-0}" = 1 ]; then
+  train Arm6RBallGraspEEDelta-v0 sac sac_her_eedelta & train Arm6RBallGraspJointDelta-v0 sac sac_her_jointdelta & wait
+else
+  train Arm6RBallGraspEEDelta-v0 sac sac_her_eedelta
+  train Arm6RBallGraspJointDelta-v0 sac sac_her_jointdelta
+fi
+
+for run in sac_viapoint_dense:Arm6RBallGraspViaPointDense-v0 sac_her_eedelta:Arm6RBallGraspEEDelta-v0 \
+           sac_her_jointdelta:Arm6RBallGraspJointDelta-v0; do
+  name=${run%%:*}; env=${run##*:}
+  arm6r eval --env "$env" --policy "runs/$name/best_model.zip" --episodes 500 --seed 100000 \
+    --no-progress --json "results/trained_${name}.json"
+done
+arm6r plot curves --runs runs/sac_viapoint_dense runs/sac_her_eedelta runs/sac_her_jointdelta \
+  --out docs/learning_curves.png --force
