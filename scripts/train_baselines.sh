@@ -25,5 +25,13 @@ for run in sac_viapoint_dense:Arm6RBallGraspViaPointDense-v0 sac_her_eedelta:Arm
   arm6r eval --env "$env" --policy "runs/$name/best_model.zip" --episodes 500 --seed 100000 \
     --no-progress --json "results/trained_${name}.json"
 done
-arm6r plot curves --runs runs/sac_viapoint_dense runs/sac_her_eedelta runs/sac_her_jointdelta \
-  --out docs/learning_curves.png --force
+# keep the small files of each run (the curves need nothing else) and the headline model
+for name in sac_viapoint_dense sac_her_eedelta sac_her_jointdelta; do
+  mkdir -p "results/runs/$name/eval"
+  cp "runs/$name/"{progress.csv,config.yml,command.txt} "results/runs/$name/"
+  cp "runs/$name/eval/evaluations.npz" "results/runs/$name/eval/"
+  [ -f "runs/$name/summary.json" ] && cp "runs/$name/summary.json" "results/runs/$name/"
+done
+mkdir -p models && cp runs/sac_viapoint_dense/best_model.zip models/sac_viapoint_dense.zip
+arm6r plot curves --runs results/runs/sac_viapoint_dense results/runs/sac_her_eedelta \
+  results/runs/sac_her_jointdelta --out docs/learning_curves.png --force
