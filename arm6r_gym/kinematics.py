@@ -300,12 +300,11 @@ def ik_batch(T: np.ndarray, lengths, limits, q_ref: np.ndarray | None = None) ->
     reach = np.abs(D) <= 1.0 + REACH_TOL
     D = np.clip(D, -1.0, 1.0)
     s3_abs = np.sqrt(1.0 - D * D)
-    # elbow e: q3 = ±atan2(|s3|, D); atan2 is odd in its first argument, so both elbows
-    # come from one evaluation at (N, 2, 2).
-    q3 = np.arctan2(s3_abs, D)[..., None] * sgn                       # (N, 2, 2, 2)
-    beta = np.arctan2(L3 * s3_abs, L2 + L3 * D)[..., None] * sgn
-    q2 = np.arctan2(z, x)[..., None] - beta
-    q4 = q234[..., None] - q2 - q3
+    # elbow e: q3 = ±atan2(|s3|, D) and q2 = atan2(z, x) ∓ atan2(L3 |s3|, L2 + L3 D) (atan2 is
+    # odd in its first argument), so both elbows come from evaluations at (N, 2, 2).
+    a3 = np.arctan2(s3_abs, D)
+    beta = np.arctan2(L3 * s3_abs, L2 + L3 * D)
+    base = np.arctan2(z, x)
 
     c1b, s1b = c1[:, :, None], s1[:, :, None]
     za = a[:, 0, None, None] * s1b - a[:, 1, None, None] * c1b          # z1·a
@@ -316,15 +315,24 @@ def ik_batch(T: np.ndarray, lengths, limits, q_ref: np.ndarray | None = None) ->
     q6 = np.arctan2(-s234 * nr + c234 * n[:, 2, None, None],
                     -s234 * orr + c234 * o[:, 2, None, None])
 
-    # Wrap, check and clip each joint at its own (smaller) branch shape, then broadcast.
-    limits_lo, limits_hi = limits[:, 0], limits[:, 1]
+    # Wrap, check and clip each joint at its own (N, 2, 2) branch shape, per elbow.
+    lo, hi = limits[:, 0] - LIMIT_TOL, limits[:, 1] + LIMIT_TOL
     Q = np.empty((N, 2, 2, 2, 6))
-    within = np.repeat(reach[..., None], 2, axis=-1)                  # (N, 2, 2, 2)
-    for j, qj in enumerate((q1[:, :, None, None], q2, q3, q4, q5[..., None], q6[..., None])):
+    shared = reach.copy()
+    for j, qj in ((0, np.broadcast_to(q1[:, :, None], q5.shape)), (4, q5), (5, q6)):
         qj = _wrap(qj)
-        lo, hi = limits_lo[j], limits_hi[j]
-        within &= (qj >= lo - LIMIT_TOL) & (qj <= hi + LIMIT_TOL)
-        Q[..., j] = np.clip(qj, lo, hi)
+        shared &= (qj >= lo[j]) & (qj <= hi[j])
+        Q[..., j] = np.clip(qj, limits[j, 0], limits[j, 1])[..., None]
+    within = np.empty((N, 2, 2, 2), dtype=bool)
+    for e, sign in ((0, 1.0), (1, -1.0)):
+        q2 = _wrap(base - sign * beta)
+        q3 = _wrap(sign * a3)
+        q4 = _wrap(q234 - q2 - q3)
+        ok = shared.copy()
+        for j, qj in ((1, q2), (2, q3), (3, q4)):
+            ok &= (qj >= lo[j]) & (qj <= hi[j])
+            Q[:, :, :, e, j] = np.clip(qj, limits[j, 0], limits[j, 1])
+        within[..., e] = ok
     reachable = np.broadcast_to(reach[..., None], (N, 2, 2, 2)).reshape(N, 8)
     return IKResult(q=Q.reshape(N, 8, 6), reachable=reachable, valid=within.reshape(N, 8))
 

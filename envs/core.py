@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import gymnasium as gym
@@ -157,7 +158,8 @@ class Arm6RBallGraspEnv(gym.Env):
         self.q_home = self.arm.ik_closest(self.robot.top_down_pose(HOME_HAND_POSITION, 0.0), np.zeros(6))
         self.action_space = self.action_mode.space
         box = spaces.Box(-10.0, 10.0, shape=(3,), dtype=np.float32)
-        high = np.concatenate([np.full(6, np.pi), np.full(6, 100.0), np.full(3, 10.0), np.ones(6),
+        # joint stops sit a little past ±π/±90°, unit axes may round past 1: loose bounds
+        high = np.concatenate([np.full(6, np.pi + 0.1), np.full(6, 100.0), np.full(3, 10.0), np.full(6, 1.01),
                                [1.0], np.full(3, 10.0), np.full(3, 100.0), np.full(3, 20.0)])
         self.observation_space = spaces.Dict({
             "observation": spaces.Box(-high.astype(np.float32), high.astype(np.float32), dtype=np.float32),
@@ -211,14 +213,15 @@ class Arm6RBallGraspEnv(gym.Env):
         return observe(self.robot, self.task.goal)
 
     def _judge(self, obs: dict, info: dict):
-        info["hand_ball_distance"] = float(np.linalg.norm(obs["observation"][-3:]))
+        ball, goal = obs["achieved_goal"].tolist(), obs["desired_goal"].tolist()
+        info["hand_ball_distance"] = math.hypot(*obs["observation"][-3:].tolist())
         info["ball_held"] = bool(self.sim.ball_touches_fingers())
         info["ik_branch_name"] = BRANCH_NAMES[info["ik_branch"]] if info.get("ik_branch", -1) >= 0 else ""
-        success = bool(self.task.is_success(obs["achieved_goal"], obs["desired_goal"]))
+        success = math.dist(ball, goal) <= self.task.distance_threshold
         info["is_success"] = success
         if not self.timing_info:
             info.pop("planning_time", None)
-        reward = float(self.compute_reward(obs["achieved_goal"], obs["desired_goal"], info))
+        reward = self.task.step_reward(ball, goal, info)    # == compute_reward (tested), in floats
         terminated = (success and self.terminate_on_success) or self.action_mode.one_shot
         return reward, terminated, info
 

@@ -6,6 +6,7 @@ callable (STYLE.md).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -97,6 +98,16 @@ class BallGraspTask:
         """(...,) bool: ball within the threshold of the goal."""
         d = np.linalg.norm(np.asarray(achieved_goal) - np.asarray(desired_goal), axis=-1)
         return d <= self.distance_threshold
+
+    def step_reward(self, achieved_goal, desired_goal, info: dict) -> float:
+        """:meth:`compute_reward` of one transition, in plain floats (the per-step path)."""
+        d = math.dist(achieved_goal, desired_goal)
+        if self.reward_type == "sparse":
+            reward = -1.0 if d > self.distance_threshold else 0.0
+        else:
+            reward = (-d - self.hand_weight * float(info.get("hand_ball_distance", 0.0))
+                      - self.hold_weight * (1.0 - float(info.get("ball_held", 0.0))))
+        return reward - self.ik_penalty * float(info.get("ik_failed", 0.0))
 
     def compute_reward(self, achieved_goal, desired_goal, info) -> np.ndarray:
         """Reward for a batch (or one) of transitions; ``info`` a dict or an array of dicts."""

@@ -152,3 +152,18 @@ def test_gui_starts_under_xvfb_and_shows_something(tmp_path):
     img = np.asarray(Image.open(shot).convert("RGB"), dtype=float)
     assert img.std() > 20, "the screenshot is blank"
     assert len(np.unique(img.reshape(-1, 3), axis=0)) > 200, "the screenshot shows no scene"
+
+
+def test_plot_learning_curves_from_the_committed_runs(tmp_path):
+    from arm6r_gym.agents.curves import load_curve
+
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    run = os.path.join(root, "results", "runs", "sac_viapoint_dense")
+    curve = load_curve(run)
+    assert curve["label"] == "SAC Arm6RBallGraspViaPointDense-v0"
+    assert np.all(np.diff(curve["steps"]) > 0) and np.all(np.diff(curve["wall"]) >= 0)
+    assert curve["success"].max() >= 0.9, "the published run reached its goal"
+    out = tmp_path / "curves.png"
+    assert cli.main(["plot", "curves", "--runs", run, "--out", str(out)]) == 0
+    assert out.stat().st_size > 10_000
+    assert cli.main(["plot", "curves", "--out", str(tmp_path / "x.png")]) == 2, "needs --runs"

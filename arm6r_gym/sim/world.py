@@ -84,7 +84,7 @@ class Simulator:
         # partial on every call, which costs more than the call itself in the step loop.
         cid = c._client
         self._fast = {name: functools.partial(getattr(pybullet, name), physicsClientId=cid)
-                      for name in ("stepSimulation", "getJointStates", "getLinkState",
+                      for name in ("stepSimulation", "getJointStates", "getLinkState", "getContactPoints",
                                    "getBasePositionAndOrientation", "getBaseVelocity",
                                    "setJointMotorControlArray", "setJointMotorControl2")}
         c.setTimeStep(self.physics_dt)
@@ -198,8 +198,10 @@ class Simulator:
 
     def gripper_opening(self) -> float:
         """Gap between the finger pads, m."""
-        states = self._fast["getJointStates"](self.robot, self.finger_ids)
-        return float(states[0][0] + states[1][0])
+        if "opening" not in self._cache:
+            states = self._fast["getJointStates"](self.robot, self.finger_ids)
+            self._cache["opening"] = float(states[0][0] + states[1][0])
+        return self._cache["opening"]
 
     def link_pose(self, link: int) -> tuple[np.ndarray, np.ndarray]:
         """URDF frame of a link: position (3,) m and quaternion (x, y, z, w)."""
@@ -208,11 +210,15 @@ class Simulator:
 
     def link_matrix(self, link: int) -> np.ndarray:
         """URDF frame of a link as a 4×4 matrix."""
-        pos, quat = self.link_pose(link)
-        T = np.eye(4)
-        T[:3, :3] = np.array(self.client.getMatrixFromQuaternion(quat)).reshape(3, 3)
-        T[:3, 3] = pos
-        return T
+        s = self._fast["getLinkState"](self.robot, link, computeForwardKinematics=True)
+        (px, py, pz), (x, y, z, w) = s[4], s[5]
+        # rotation matrix of the quaternion (x, y, z, w), written out; k = 2/|q|² normalises it
+        k = 2.0 / (x * x + y * y + z * z + w * w)
+        return np.array([
+            [1 - k * (y * y + z * z), k * (x * y - z * w), k * (x * z + y * w), px],
+            [k * (x * y + z * w), 1 - k * (x * x + z * z), k * (y * z - x * w), py],
+            [k * (x * z - y * w), k * (y * z + x * w), 1 - k * (x * x + y * y), pz],
+            [0.0, 0.0, 0.0, 1.0]])
 
     def hand_pose(self) -> np.ndarray:
         """The hand frame H as a 4×4 matrix (m)."""
@@ -231,8 +237,10 @@ class Simulator:
 
     def ball_touches_fingers(self) -> bool:
         """Both finger pads are in contact with the ball."""
-        c = self.client
-        return all(len(c.getContactPoints(self.robot, self.ball, j, -1)) > 0 for j in self.finger_ids)
+        if "held" not in self._cache:
+            contacts = self._fast["getContactPoints"]
+            self._cache["held"] = all(len(contacts(self.robot, self.ball, j, -1)) > 0 for j in self.finger_ids)
+        return self._cache["held"]
 
     # ------------------------------------------------------------------ control
     def set_joint_targets(self, q: np.ndarray, qd: np.ndarray | None = None) -> None:
@@ -246,8 +254,8 @@ class Simulator:
         self._q_goal = np.asarray(q, dtype=float).copy()
         self._fast["setJointMotorControlArray"](
             self.robot, self.joint_ids, pybullet.POSITION_CONTROL,
-            targetPositions=list(map(float, self._q_goal + self._bias)),
-            targetVelocities=list(map(float, qd)),
+            targetPositions=(self._q_goal + self._bias).tolist(),
+            targetVelocities=np.asarray(qd, dtype=float).tolist(),
             positionGains=[self.kp] * 6, velocityGains=[self.kd] * 6,
             forces=list(self.arm.max_effort))
 
