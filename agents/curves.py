@@ -31,7 +31,8 @@ def load_curve(run: str | Path) -> dict:
     config = (run / "config.yml").read_text() if (run / "config.yml").exists() else ""
     env_id = next((line.split(":", 1)[1].strip() for line in config.splitlines() if line.startswith("env_id:")), "")
     algo = next((line.split(":", 1)[1].strip() for line in config.splitlines() if line.startswith("algo:")), "")
-    return {"steps": steps, "success": success, "wall": wall, "label": f"{algo.upper()} {env_id}".strip() or run.name}
+    label = f"{algo.upper()} {env_id}".strip()
+    return {"steps": steps, "success": success, "wall": wall, "label": f"{label} [{run.name}]" if label else run.name}
 
 
 def plot_learning_curves(runs: list[str | Path], out: str | Path) -> Path:

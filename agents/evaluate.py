@@ -66,9 +66,25 @@ def load_policy(spec: str, env, seed: int = 0):
         raise ValueError(f"{path}: not a Stable-Baselines3 model ({err})") from None
     for name in ("observation_space", "action_space"):
         saved = data.get(name)
-        if saved is not None and saved != getattr(env, name):
+        if saved is not None and not spaces_compatible(saved, getattr(env, name)):
             raise ValueError(f"{path}: model {name} {saved} does not match the env's {getattr(env, name)}")
     return _load_any(path)
+
+
+def spaces_compatible(saved, current) -> bool:
+    """Same space type, keys, shapes and dtypes. Box bounds may differ: SB3 feeds Box values
+    to the network as they are (it normalises only images), so a model trained before a
+    bound was widened still acts correctly."""
+    from gymnasium import spaces
+
+    if type(saved) is not type(current):
+        return False
+    if isinstance(current, spaces.Dict):
+        return set(saved.spaces) == set(current.spaces) and all(
+            spaces_compatible(saved[k], current[k]) for k in current.spaces)
+    if isinstance(current, spaces.Box):
+        return saved.shape == current.shape and saved.dtype == current.dtype
+    return saved == current
 
 
 def _load_any(path: Path):
@@ -84,9 +100,12 @@ def _load_any(path: Path):
     except ImportError:
         pass
     errors = []
+    # For acting, a model trained with HER needs no replay buffer (and loading one would
+    # need the training env): load it with the default buffer class.
+    no_her = {"replay_buffer_class": None, "replay_buffer_kwargs": {}}
     for cls in candidates:
         try:
-            return cls.load(path, device="cpu")
+            return cls.load(path, device="cpu", custom_objects=no_her if cls not in (sb3.PPO, sb3.A2C) else None)
         except Exception as err:  # noqa: BLE001 - a wrong class raises many kinds of error
             errors.append(f"{cls.__name__}: {type(err).__name__}")
     raise ValueError(f"{path}: no Stable-Baselines3 algorithm could load it ({'; '.join(errors)})")

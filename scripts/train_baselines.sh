@@ -33,5 +33,6 @@ for name in sac_viapoint_dense sac_her_eedelta sac_her_jointdelta; do
   [ -f "runs/$name/summary.json" ] && cp "runs/$name/summary.json" "results/runs/$name/"
 done
 mkdir -p models && cp runs/sac_viapoint_dense/best_model.zip models/sac_viapoint_dense.zip
-arm6r plot curves --runs results/runs/sac_viapoint_dense results/runs/sac_her_eedelta \
+arm6r plot curves --runs results/runs/sac_viapoint_dense results/runs/sac_viapoint_dense_nograspterm_stopped \
+  results/runs/sac_her_eedelta \
   results/runs/sac_her_jointdelta --out docs/learning_curves.png --force

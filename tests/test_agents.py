@@ -141,3 +141,28 @@ def test_every_algorithm_trains_a_few_steps(tmp_path, algo):
     run = train(TrainArgs(env="Arm6RBallGraspViaPoint-v0", algo=algo, out=str(tmp_path / algo), timesteps=32,
                           n_envs=1, hp=hp, progress=False), argv=["arm6r", "train"])
     assert (run / "model.zip").exists()
+
+
+def test_spaces_compatible_ignores_box_bounds_only():
+    from gymnasium import spaces
+
+    from arm6r_gym.agents.evaluate import spaces_compatible
+
+    a = spaces.Dict({"o": spaces.Box(-1, 1, (3,), np.float32)})
+    assert spaces_compatible(a, spaces.Dict({"o": spaces.Box(-2, 2, (3,), np.float32)}))
+    assert not spaces_compatible(a, spaces.Dict({"o": spaces.Box(-1, 1, (4,), np.float32)}))
+    assert not spaces_compatible(a, spaces.Dict({"p": spaces.Box(-1, 1, (3,), np.float32)}))
+    assert not spaces_compatible(spaces.Box(-1, 1, (3,)), spaces.Discrete(3))
+
+
+def test_the_published_model_loads_and_acts():
+    from pathlib import Path
+
+    from arm6r_gym.agents.evaluate import load_policy
+
+    path = Path(__file__).resolve().parents[1] / "models" / "sac_viapoint_dense.zip"
+    env = gym.make("Arm6RBallGraspViaPointDense-v0")
+    policy = load_policy(str(path), env)
+    wins = sum(_episode(env, policy, 110_000 + i) for i in range(5))
+    env.close()
+    assert wins >= 4

@@ -160,7 +160,7 @@ def test_plot_learning_curves_from_the_committed_runs(tmp_path):
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     run = os.path.join(root, "results", "runs", "sac_viapoint_dense")
     curve = load_curve(run)
-    assert curve["label"] == "SAC Arm6RBallGraspViaPointDense-v0"
+    assert curve["label"] == "SAC Arm6RBallGraspViaPointDense-v0 [sac_viapoint_dense]"
     assert np.all(np.diff(curve["steps"]) > 0) and np.all(np.diff(curve["wall"]) >= 0)
     assert curve["success"].max() >= 0.9, "the published run reached its goal"
     out = tmp_path / "curves.png"
