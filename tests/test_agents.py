@@ -144,9 +144,8 @@ def test_every_algorithm_trains_a_few_steps(tmp_path, algo):
 
 
 def test_spaces_compatible_ignores_box_bounds_only():
-    from gymnasium import spaces
-
     from arm6r_gym.agents.evaluate import spaces_compatible
+    from gymnasium import spaces
 
     a = spaces.Dict({"o": spaces.Box(-1, 1, (3,), np.float32)})
     assert spaces_compatible(a, spaces.Dict({"o": spaces.Box(-2, 2, (3,), np.float32)}))
