@@ -152,7 +152,7 @@ class Arm6RBallGraspEnv(gym.Env):
         self.sim = Simulator(self.arm, gui=render_mode == "human", physics_hz=physics_hz,
                              control_period=control_period)
         self.robot = Robot(self.arm, self.sim, interpolation=interpolation)
-        self.task = BallGraspTask(self.robot.hand_position, reward_type=reward_type,
+        self.task = BallGraspTask(reward_type=reward_type,
                                   ik_penalty=ik_penalty, ball_radius=self.sim.ball_radius,
                                   spawn=SpawnRegion())
         self.q_home = self.arm.ik_closest(self.robot.top_down_pose(HOME_HAND_POSITION, 0.0), np.zeros(6))

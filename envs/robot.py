@@ -53,9 +53,6 @@ class Robot:
         """The simulated hand frame H, 4×4 (m)."""
         return self.sim.hand_pose()
 
-    def hand_position(self) -> np.ndarray:
-        return self.sim.hand_pose()[:3, 3]
-
     def gripper_opening(self) -> float:
         return self.sim.gripper_opening()
 

@@ -1,13 +1,13 @@
 """The ball-grasp task: where the ball spawns, the goal above it, reward and success.
 
-The task knows the ball and the goal, never the robot: it gets the hand position as a
-callable (STYLE.md).
+The task knows the ball and the goal, never the robot: what it needs of the hand (its
+distance to the ball, whether the fingers hold it) arrives in ``info``, so the reward stays a
+function of (achieved goal, desired goal, info) that HER can recompute.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -64,7 +64,7 @@ class BallGraspTask:
     * both subtract ``ik_penalty`` when ``info["ik_failed"]``.
     """
 
-    def __init__(self, hand_position: Callable[[], np.ndarray], reward_type: str = "sparse",
+    def __init__(self, reward_type: str = "sparse",
                  ball_radius: float = 0.025, lift_height: float = 0.10,
                  distance_threshold: float = 0.03, ik_penalty: float = 0.1,
                  hand_weight: float = 0.5, hold_weight: float = 0.25, spawn: SpawnRegion | None = None):
@@ -76,7 +76,6 @@ class BallGraspTask:
                 raise ValueError(f"{name} must be a positive number, got {value!r}")
         if not (np.isfinite(ik_penalty) and ik_penalty >= 0):
             raise ValueError(f"ik_penalty must be >= 0, got {ik_penalty!r}")
-        self.hand_position = hand_position
         self.reward_type = reward_type
         self.ball_radius = ball_radius
         self.lift_height = lift_height

@@ -203,11 +203,6 @@ class Simulator:
             self._cache["opening"] = float(states[0][0] + states[1][0])
         return self._cache["opening"]
 
-    def link_pose(self, link: int) -> tuple[np.ndarray, np.ndarray]:
-        """URDF frame of a link: position (3,) m and quaternion (x, y, z, w)."""
-        s = self._fast["getLinkState"](self.robot, link, computeForwardKinematics=True)
-        return np.array(s[4]), np.array(s[5])
-
     def link_matrix(self, link: int) -> np.ndarray:
         """URDF frame of a link as a 4×4 matrix."""
         s = self._fast["getLinkState"](self.robot, link, computeForwardKinematics=True)
