@@ -22,6 +22,6 @@ def test_readme_opens_with_two_commands_and_ci_runs_the_test_one():
 def test_figures_the_readme_embeds_are_regenerated_by_a_script():
     text = (ROOT / "README.md").read_text()
     script = (ROOT / "scripts" / "reproduce_results.sh").read_text()
-    for ref in ("docs/ball_grasp_quintic.gif", "docs/joint3_cubic_vs_quintic.png"):
+    for ref in ("docs/ball_grasp_quintic.gif", "docs/joint3_cubic_vs_quintic.png", "docs/gui.png"):
         if ref in text:
             assert ref in script, f"{ref} is in the README but no script makes it"
