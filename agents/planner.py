@@ -44,7 +44,6 @@ class PlannerPolicy:
         if action_mode is None or arm is None:
             raise ValueError("PlannerPolicy needs an env, or both action_mode= and arm=")
         self.mode, self.arm = action_mode, arm
-        self.max_opening = self.arm.gripper.max_opening
 
     # ------------------------------------------------------------------ SB3 API
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):

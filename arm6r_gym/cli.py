@@ -17,8 +17,10 @@ __all__ = ["build_parser", "main"]
 def cmd_bench(args: argparse.Namespace) -> int:
     from arm6r_gym import bench
 
-    sections = ["kinematics", "env"] if args.only == "all" else [args.only]
+    sections = ["kinematics", "env", "accuracy"] if args.only == "all" else [args.only]
     for section in sections:
+        if section == "accuracy":
+            print(bench.accuracy_report())
         if section == "kinematics":
             rows = bench.bench_kinematics(n_batch=args.n)
             print(bench.format_table(rows, "Kinematics and planning"))
@@ -130,7 +132,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("bench", help="print the benchmark tables (ratios against same-run references)",
                        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    p.add_argument("--only", choices=["all", "kinematics", "env"], default="kinematics",
+    p.add_argument("--only", choices=["all", "kinematics", "env", "accuracy"], default="kinematics",
                    help="which table to print")
     p.add_argument("--n", type=int, default=100_000, help="batch size for the batched IK/FK figures")
     p.add_argument("--quick", action="store_true", help="shorter environment runs (noisier figures)")

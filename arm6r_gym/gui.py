@@ -109,14 +109,14 @@ class GuiController:
 
     def inverse(self, x, y, z, roll, pitch, yaw, branch: int = 0) -> str:
         """Part 2: the SPEC §3 solution (branch 0) or the branch-th valid one; or why none."""
-        from arm6r_gym.kinematics import ik
+        from arm6r_gym.kinematics import ik, select_closest
 
         T = self.arm.pose(x, y, z, roll, pitch, yaw)
         Q, branches, reason = ik(T, self.arm.lengths, self.arm.limits, self.q)
         if reason is not None:
             return f"IK: pose unreachable ({reason.replace('_', ' ')}); the arm stays"
-        order = np.argsort(np.sum((Q - self.q) ** 2, axis=1), kind="stable")
-        pick = order[0] if branch == 0 else (branch - 1) % len(Q)
+        closest = int(select_closest(Q, np.ones(len(Q), dtype=bool), self.q)[0])
+        pick = closest if branch == 0 else (branch - 1) % len(Q)
         self._drive_to(Q[pick], 0.1)
         rule = "least joint change" if branch == 0 else f"valid solution {(branch - 1) % len(Q) + 1}"
         return f"IK: {len(Q)} valid solutions; showing {rule}: {BRANCH_NAMES[branches[pick]]}"

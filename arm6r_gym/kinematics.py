@@ -432,7 +432,8 @@ def ik(T: np.ndarray, lengths, limits, q_ref=None) -> tuple[np.ndarray, np.ndarr
 def select_closest(Q: np.ndarray, valid: np.ndarray, q_ref: np.ndarray):
     """SPEC §3 selection rule: the valid solution minimising Σ_i (q_i − q_ref_i)².
 
-    Q: (..., 8, 6) rad; valid: (..., 8) bool; q_ref: (..., 6) rad.
+    Q: (..., k, 6) rad (k = 8 from :func:`ik_batch`, or the k solutions of :func:`ik`);
+    valid: (..., k) bool; q_ref: (..., 6) rad.
     Returns (index (...,) int, any_valid (...,) bool); index is 0 where none is valid.
     """
     cost = np.sum((np.asarray(Q) - np.asarray(q_ref)[..., None, :]) ** 2, axis=-1)

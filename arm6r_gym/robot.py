@@ -137,7 +137,7 @@ class Arm6R:
         if reason is not None:
             p = np.asarray(T)[:3, 3]
             raise UnreachablePose(reason, f"hand position {np.round(p, 4).tolist()} m")
-        i = int(np.argmin(np.sum((Q - q_ref) ** 2, axis=1)))
+        i = int(kin.select_closest(Q, np.ones(len(Q), dtype=bool), q_ref)[0])
         return (Q[i], int(branches[i])) if return_branch else Q[i]
 
     def within_limits(self, q, tol: float = kin.LIMIT_TOL) -> np.ndarray:

@@ -145,12 +145,6 @@ class Trajectory:
         """Time from the first to the last via-point, s."""
         return float(self.times[-1] - self.times[0])
 
-    @property
-    def q_via(self) -> np.ndarray:
-        """(K, n) positions at the via-points."""
-        end = self.evaluate(self.times[-1:])[0]
-        return np.concatenate([self.coeffs[:, :, 0], end], axis=0)
-
     def evaluate(self, t, side: str = "right"):
         """Position, velocity, acceleration and jerk at times t (any shape), each (..., n).
 

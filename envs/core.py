@@ -217,7 +217,7 @@ class Arm6RBallGraspEnv(gym.Env):
         info["hand_ball_distance"] = math.hypot(*obs["observation"][-3:].tolist())
         info["ball_held"] = bool(self.sim.ball_touches_fingers())
         info["ik_branch_name"] = BRANCH_NAMES[info["ik_branch"]] if info.get("ik_branch", -1) >= 0 else ""
-        success = math.dist(ball, goal) <= self.task.distance_threshold
+        success = self.task.step_success(ball, goal)
         info["is_success"] = success
         if not self.timing_info:
             info.pop("planning_time", None)

@@ -93,6 +93,10 @@ class BallGraspTask:
         self.goal = self.ball_start + np.array([0.0, 0.0, self.lift_height])
         return self.ball_start
 
+    def step_success(self, achieved_goal, desired_goal) -> bool:
+        """:meth:`is_success` of one transition, in plain floats (the per-step path)."""
+        return math.dist(achieved_goal, desired_goal) <= self.distance_threshold
+
     def is_success(self, achieved_goal, desired_goal) -> np.ndarray:
         """(...,) bool: ball within the threshold of the goal."""
         d = np.linalg.norm(np.asarray(achieved_goal) - np.asarray(desired_goal), axis=-1)

@@ -167,3 +167,12 @@ def test_plot_learning_curves_from_the_committed_runs(tmp_path):
     assert cli.main(["plot", "curves", "--runs", run, "--out", str(out)]) == 0
     assert out.stat().st_size > 10_000
     assert cli.main(["plot", "curves", "--out", str(tmp_path / "x.png")]) == 2, "needs --runs"
+
+
+def test_bench_accuracy_table(capsys):
+    assert cli.main(["bench", "--only", "accuracy"]) == 0
+    out = capsys.readouterr().out
+    ik = float(out.split("nearest solution | ")[1].split(" rad")[0])
+    frames = float(out.split("1,000 configurations: position | ")[1].split(" m")[0])
+    assert ik <= 1e-9 and frames <= 1e-6          # the bounds the issue set, from the printed table
+    assert "with the integral loop" in out

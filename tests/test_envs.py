@@ -232,6 +232,7 @@ def test_compute_reward_is_vectorised_and_matches_step():
         _, r, _, _, info = env.step(env.action_space.sample())
         ag, dg = env.unwrapped._get_obs()["achieved_goal"], obs["desired_goal"]
         assert env.unwrapped.compute_reward(ag, dg, info) == pytest.approx(r)
+        assert bool(env.unwrapped.task.is_success(ag, dg)) == info["is_success"]
         rng = np.random.default_rng(0)
         A, D = rng.normal(size=(50, 3)), rng.normal(size=(50, 3))
         infos = np.array([info] * 50)

@@ -201,6 +201,21 @@ def test_ik_closest_minimises_squared_joint_change(arm):
         assert 0 <= branch < 8
 
 
+def test_select_closest_batch_agrees_with_ik_closest(arm):
+    q = random_joints(arm, 200, seed=13)
+    T = arm.fk(q)
+    q_ref = q + np.random.default_rng(14).normal(0, 0.3, q.shape)
+    Q, valid = arm.ik_batch(T)
+    idx, any_valid = kin.select_closest(Q, valid, q_ref)
+    assert any_valid.all()
+    for i in range(len(q)):
+        cost = np.where(valid[i], ((Q[i] - q_ref[i]) ** 2).sum(axis=1), np.inf)
+        assert idx[i] == np.argmin(cost)
+        np.testing.assert_allclose(Q[i, idx[i]], arm.ik_closest(T[i], q_ref[i]), atol=1e-12)
+    none = np.zeros_like(valid)
+    assert not kin.select_closest(Q, none, q_ref)[1].any()
+
+
 def test_bad_poses_raise(arm):
     with pytest.raises(ValueError, match="NaN"):
         arm.ik(np.full((4, 4), np.nan))
