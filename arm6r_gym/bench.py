@@ -373,7 +373,8 @@ def accuracy_report(seed: int = 0) -> str:
                 if gain is None:
                     sim.hold(0.05)
                 else:
-                    sim.servo(sim._q_goal, integral_gain=gain, velocity=np.zeros(6))
+                    sim.servo(sim.setpoint, integral_gain=gain, velocity=np.zeros(6))
             err = np.linalg.norm(sim.hand_pose()[:3, 3] - target)
-            lines.append(f"| hand position error 0.1 s after the path, {label} the integral loop | {1e3 * err:.2f} mm |")
+            lines.append(f"| hand position error 0.1 s after the path, {label} the integral loop "
+                         f"| {1e3 * err:.2f} mm |")
     return "\n".join(lines)

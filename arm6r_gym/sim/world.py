@@ -192,6 +192,11 @@ class Simulator:
         return np.array([s[3] for s in self.client.getJointStates(self.robot, self.joint_ids)])
 
     @property
+    def setpoint(self) -> np.ndarray:
+        """The last joint position setpoint (6,) rad, before the integral loop's bias."""
+        return self._q_goal.copy()
+
+    @property
     def gripper_target(self) -> float:
         """The gap (m) the fingers are being driven to."""
         return 2.0 * self._finger_target
