@@ -6,6 +6,7 @@ same balls whatever the policy.
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import time
@@ -13,6 +14,8 @@ from pathlib import Path
 
 import numpy as np
 from arm6r_gym.agents.train import check_env_id, make_env
+
+from arm6r_gym.files import atomic_path, atomic_write_text
 
 __all__ = ["RandomPolicy", "evaluate", "format_report", "load_policy", "wilson_interval"]
 
@@ -56,14 +59,14 @@ def load_policy(spec: str, env, seed: int = 0):
     path = Path(spec)
     if not path.is_file():
         raise FileNotFoundError(f"model file not found: {path}")
-    import zipfile
-
     from stable_baselines3.common.save_util import load_from_zip_file
 
     try:
         data, _, _ = load_from_zip_file(path, device="cpu", load_data=True)
-    except (zipfile.BadZipFile, ValueError, KeyError) as err:
-        raise ValueError(f"{path}: not a Stable-Baselines3 model ({err})") from None
+    except Exception as err:  # noqa: BLE001 - a damaged or foreign zip raises many kinds of error
+        raise ValueError(f"{path}: not a Stable-Baselines3 model ({type(err).__name__}: {err})") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"{path}: not a Stable-Baselines3 model (no 'data' entry in the zip)")
     for name in ("observation_space", "action_space"):
         saved = data.get(name)
         if saved is not None and not spaces_compatible(saved, getattr(env, name)):
@@ -158,28 +161,31 @@ def evaluate(env_id: str, policy: str = "planner", episodes: int = 100, seed: in
 
 
 def _evaluate_vec(env_id, pol, policy_name, episodes, seed, n_envs, kwargs, progress):
-    from stable_baselines3.common.vec_env import SubprocVecEnv
+    from arm6r_gym.agents.vec import ReportingSubprocVecEnv
     from tqdm.auto import tqdm
 
-    venv = SubprocVecEnv([lambda: make_env(env_id, **kwargs) for _ in range(n_envs)], start_method="spawn")
-    venv.seed(seed)
-    obs = venv.reset()
-    stats = _Stats()
-    running = [_Episode() for _ in range(n_envs)]
-    t0 = time.perf_counter()
-    bar = tqdm(total=episodes, desc=f"eval {env_id}", disable=not progress, unit="ep")
-    while stats.n < episodes:
-        actions, _ = pol.predict(obs, deterministic=True)
-        obs, rewards, dones, infos = venv.step(actions)
-        for k in range(n_envs):
-            running[k].add(rewards[k], infos[k])
-            if dones[k]:
-                if stats.n < episodes:
-                    stats.add(running[k], infos[k])
-                    bar.update(1)
-                running[k] = _Episode()
-    bar.close()
-    venv.close()
+    venv = ReportingSubprocVecEnv([functools.partial(make_env, env_id, **kwargs) for _ in range(n_envs)],
+                                  start_method="spawn")
+    try:
+        venv.seed(seed)
+        obs = venv.reset()
+        stats = _Stats()
+        running = [_Episode() for _ in range(n_envs)]
+        t0 = time.perf_counter()
+        bar = tqdm(total=episodes, desc=f"eval {env_id}", disable=not progress, unit="ep")
+        while stats.n < episodes:
+            actions, _ = pol.predict(obs, deterministic=True)
+            obs, rewards, dones, infos = venv.step(actions)
+            for k in range(n_envs):
+                running[k].add(rewards[k], infos[k])
+                if dones[k]:
+                    if stats.n < episodes:
+                        stats.add(running[k], infos[k])
+                        bar.update(1)
+                    running[k] = _Episode()
+        bar.close()
+    finally:
+        venv.close()
     return stats.report(env_id, policy_name, time.perf_counter() - t0)
 
 
@@ -248,13 +254,14 @@ def format_report(r: dict) -> str:
 def _write_video(path: str, frames: list[np.ndarray], fps: int = 20) -> None:
     import imageio.v2 as imageio
 
-    path = str(path)
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    if path.endswith(".gif"):
-        imageio.mimsave(path, frames[::2], duration=2.0 / fps, loop=0)
-    else:
-        imageio.mimsave(path, frames, fps=fps, macro_block_size=8)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_path(path, suffix=path.suffix.lower()) as tmp:
+        if path.suffix.lower() == ".gif":
+            imageio.mimsave(tmp, frames[::2], duration=2.0 / fps, loop=0)
+        else:
+            imageio.mimsave(tmp, frames, fps=fps, macro_block_size=8)
 
 
 def write_json(report: dict, path: str | Path) -> None:
-    Path(path).write_text(json.dumps(report, indent=2) + "\n")
+    atomic_write_text(path, json.dumps(report, indent=2) + "\n")

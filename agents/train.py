@@ -3,14 +3,21 @@ records everything needed to repeat the run, periodic evaluation, checkpoints, r
 
 Run folder layout::
 
-    RUN/config.yml      the resolved hyperparameters (after --hp overrides)
-    RUN/args.yml        the arguments of this call
-    RUN/command.txt     the exact command line
-    RUN/progress.csv    SB3's CSV log (and TensorBoard events in RUN/tb/)
-    RUN/eval/           evaluations.npz, with success rates (SB3 EvalCallback)
-    RUN/checkpoints/    periodic model (and replay buffer) checkpoints
-    RUN/best_model.zip  best mean evaluation reward
-    RUN/model.zip       the final model
+    RUN/config.yml      the resolved hyperparameters (after --hp overrides); a resume reads it
+    RUN/args.yml        the arguments of the first call (RUN/resumes.yml: those of each resume)
+    RUN/command.txt     the exact command lines, one per call
+    RUN/progress.csv    SB3's CSV log, appended across resumes (TensorBoard events in RUN/tb/)
+    RUN/eval/           evaluations.npz, with success rates, appended across resumes
+    RUN/checkpoints/    periodic model and replay buffer checkpoints
+    RUN/best_model.zip  best mean evaluation reward, across resumes
+    RUN/model.zip       the final model; RUN/summary.json what the run did
+
+Nothing in it is ever half-written: every file is written to a temporary name and renamed
+(:mod:`arm6r_gym.files`), so a kill or a full disk leaves the previous version. ``--resume``
+continues to ``--timesteps`` in total from the newest checkpoint that loads (a damaged one
+is skipped, with a warning); it refuses to go on without the replay buffer an off-policy
+checkpoint needs unless ``allow_empty_buffer``. ``--force`` removes only a run folder this
+trainer made (:func:`arm6r_gym.files.remove_run_folder`).
 """
 
 from __future__ import annotations
@@ -18,7 +25,6 @@ from __future__ import annotations
 import difflib
 import json
 import shlex
-import shutil
 import sys
 import time
 from dataclasses import dataclass, field
@@ -29,11 +35,14 @@ import numpy as np
 import yaml
 from arm6r_gym.envs import ENV_IDS
 
+from arm6r_gym.files import atomic_path, atomic_write_text, remove_run_folder
+from arm6r_gym.yamlfile import load_yaml, short
+
 __all__ = ["ALGOS", "TrainArgs", "check_env_id", "load_hyperparams", "make_env", "train"]
 
 ALGOS = ("ppo", "sac", "td3", "tqc")
 _TRAINER_KEYS = {"n_timesteps", "n_envs", "vec_env", "her", "env_kwargs", "eval_freq",
-                 "eval_episodes", "max_minutes"}
+                 "eval_episodes", "max_minutes", "env_id", "algo"}
 
 
 def check_env_id(env_id: str) -> str:
@@ -72,10 +81,29 @@ def load_hyperparams(algo: str, env_id: str, path: str | Path | None = None) -> 
     """The YAML entry for ``env_id`` in ``configs/train/<algo>.yml`` (or ``path``)."""
     if path is None:
         path = Path(str(resources.files("arm6r_gym.configs") / "train" / f"{algo}.yml"))
-    data = yaml.safe_load(Path(path).read_text())
+    data = load_yaml(path, "hyperparameter file", allow_aliases=True)
+    if not isinstance(data, dict):
+        raise ValueError(f"{path}: expected a mapping of env ids to hyperparameters")
     if env_id not in data:
         raise ValueError(f"{path}: no entry for {env_id!r} (has: {', '.join(k for k in data if 'v0' in k)})")
+    if not isinstance(data[env_id], dict):
+        raise ValueError(f"{path}: entry {env_id!r}: expected a mapping, got {short(data[env_id])}")
     return dict(data[env_id])
+
+
+def check_hyperparams(cls, hp: dict, source: str, env_id: str) -> None:
+    """Every key of ``hp`` is a keyword of the algorithm ``cls`` or one the trainer reads;
+    else ValueError naming the source, the env id and the key (with the nearest known one)."""
+    import inspect
+
+    known = set(inspect.signature(cls.__init__).parameters) - {"self", "env", "_init_setup_model"}
+    known |= _TRAINER_KEYS | {"policy", "action_noise"}
+    for key in hp:
+        if key not in known:
+            near = difflib.get_close_matches(str(key), sorted(known), n=1)
+            hint = f"; did you mean {near[0]!r}?" if near else ""
+            raise ValueError(f"{source}: {env_id}: unknown hyperparameter {short(key)} for "
+                             f"{cls.__name__}{hint}")
 
 
 def parse_overrides(pairs: list[str]) -> dict:
@@ -85,7 +113,10 @@ def parse_overrides(pairs: list[str]) -> dict:
         if "=" not in pair:
             raise ValueError(f"--hp expects key=value, got {pair!r}")
         key, value = pair.split("=", 1)
-        parsed = yaml.safe_load(value)
+        try:
+            parsed = yaml.safe_load(value)
+        except yaml.YAMLError as err:
+            raise ValueError(f"--hp {short(pair)}: not a YAML value ({' '.join(str(err).split())[:120]})") from None
         if isinstance(parsed, str):                   # YAML 1.1 reads "3e-4" as a string
             try:
                 parsed = float(parsed)
@@ -110,51 +141,82 @@ class TrainArgs:
     max_minutes: float | None = None
     force: bool = False
     resume: bool = False
+    allow_empty_buffer: bool = False
     progress: bool = True
     checkpoint_freq: int = 10_000
+    log_every: int = 5_000
     config: str | None = None
     device: str = "cpu"
     threads: int = 1
 
 
+def _run_folder(args: TrainArgs) -> Path:
+    return Path(args.out or f"runs/{args.algo}_{args.env}_s{args.seed}")
+
+
+def _resolve_hyperparams(args: TrainArgs, cls) -> tuple[dict, str]:
+    """The run's hyperparameters, checked, before anything is written: from the YAML (plus
+    ``--hp``) for a new run, from the run folder's own config.yml for a resume."""
+    run = _run_folder(args)
+    if args.resume:
+        if args.hp:
+            raise ValueError("--resume continues the run's own config.yml; --hp cannot change it")
+        source = str(run / "config.yml")
+        hp = load_yaml(source, "run config", allow_aliases=False)
+        if not isinstance(hp, dict):
+            raise ValueError(f"{source}: expected a mapping")
+        for key, want in (("env_id", args.env), ("algo", args.algo)):
+            if hp.get(key) != want:
+                raise ValueError(f"{source}: the run was made with {key} {hp.get(key)!r}, not {want!r}")
+        hp = {k: v for k, v in hp.items() if k not in ("env_id", "algo")}
+    else:
+        source = args.config or f"configs/train/{args.algo}.yml"
+        hp = load_hyperparams(args.algo, args.env, args.config)
+        check_hyperparams(cls, hp, source, args.env)
+        overrides = parse_overrides(args.hp)
+        check_hyperparams(cls, overrides, "--hp", args.env)
+        hp.update(overrides)
+        if args.n_envs is not None:
+            hp["n_envs"] = args.n_envs
+    if args.timesteps is not None:
+        hp["n_timesteps"] = args.timesteps
+    if args.max_minutes is not None:
+        hp["max_minutes"] = args.max_minutes
+    if not isinstance(hp.get("n_timesteps"), int) or hp["n_timesteps"] < 1:
+        raise ValueError(f"{source}: n_timesteps must be a positive integer, got {short(hp.get('n_timesteps'))}")
+    if not isinstance(hp.get("env_kwargs", {}), dict):
+        raise ValueError(f"{source}: env_kwargs must be a mapping, got {short(hp.get('env_kwargs'))}")
+    return hp, source
+
+
 def _prepare_run_dir(args: TrainArgs) -> Path:
-    run = Path(args.out or f"runs/{args.algo}_{args.env}_s{args.seed}")
-    if run.exists() and any(run.iterdir()) and not args.resume:
+    run = _run_folder(args)
+    if args.resume and args.force:
+        raise ValueError("--resume and --force contradict each other: pick one")
+    if args.resume:
+        if not (run / "config.yml").is_file():
+            raise FileNotFoundError(f"--resume: {run} is not a run folder (no config.yml)")
+        return run
+    if run.exists() and not run.is_dir():
+        raise FileExistsError(f"{run} exists and is not a folder")
+    if run.exists() and any(run.iterdir()):
         if not args.force:
             raise FileExistsError(f"run folder {run} exists; pass --force to overwrite it or "
                                   "--resume to continue from its last checkpoint")
-        shutil.rmtree(run)
-    if args.resume and not (run / "checkpoints").is_dir():
-        raise FileNotFoundError(f"--resume: no checkpoints in {run}")
+        remove_run_folder(run)
     run.mkdir(parents=True, exist_ok=True)
     return run
 
 
 def _make_vec_env(env_id, n_envs, vec_env, seed, env_kwargs):
+    from arm6r_gym.agents.vec import ReportingSubprocVecEnv
     from stable_baselines3.common.env_util import make_vec_env
-    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+    from stable_baselines3.common.vec_env import DummyVecEnv
 
-    cls = SubprocVecEnv if vec_env == "subproc" and n_envs > 1 else DummyVecEnv
-    kwargs = {"start_method": "spawn"} if cls is SubprocVecEnv else None
+    cls = ReportingSubprocVecEnv if vec_env == "subproc" and n_envs > 1 else DummyVecEnv
+    kwargs = {"start_method": "spawn"} if cls is ReportingSubprocVecEnv else None
     return make_vec_env(make_env, n_envs=n_envs, seed=seed, vec_env_cls=cls, vec_env_kwargs=kwargs,
                         env_kwargs={"env_id": env_id, **env_kwargs})
-
-
-class _WallClockLimit:
-    """An SB3 callback factory: stop training after ``minutes`` of wall time."""
-
-    @staticmethod
-    def make(minutes: float):
-        from stable_baselines3.common.callbacks import BaseCallback
-
-        class WallClockLimit(BaseCallback):
-            def _on_training_start(self):
-                self.t0 = time.perf_counter()
-
-            def _on_step(self) -> bool:
-                return (time.perf_counter() - self.t0) < 60.0 * minutes
-
-        return WallClockLimit()
 
 
 def _algo_kwargs(hp: dict, env, algo: str) -> dict:
@@ -174,60 +236,104 @@ def _algo_kwargs(hp: dict, env, algo: str) -> dict:
     return kwargs
 
 
+def _load_checkpoint(cls, run: Path, env, args: TrainArgs):
+    """The newest checkpoint that loads, with its replay buffer; damaged ones are skipped
+    with a warning on stderr. Refuses where none exists or a needed buffer is missing."""
+    from arm6r_gym.agents.callbacks import buffer_path, list_checkpoints
+
+    checkpoints = list_checkpoints(run / "checkpoints")
+    if not checkpoints:
+        raise FileNotFoundError(f"--resume: no checkpoint in {run / 'checkpoints'} (nothing to resume; "
+                                "start a new run or pass --force)")
+    for path in reversed(checkpoints):
+        try:
+            model = cls.load(path, env=env, device=args.device)
+        except Exception as err:  # noqa: BLE001 - a damaged zip raises many kinds of error
+            print(f"arm6r train: warning: checkpoint {path.name} is damaged ({type(err).__name__}); "
+                  "trying the previous one", file=sys.stderr)
+            continue
+        if getattr(model, "replay_buffer", None) is not None:
+            buffer = buffer_path(path)
+            if not buffer.exists():
+                if not args.allow_empty_buffer:
+                    raise FileNotFoundError(f"--resume: {buffer} is missing, so the replay buffer would "
+                                            "start empty; pass --allow-empty-buffer to go on anyway")
+                print(f"arm6r train: warning: resuming {path.name} with an empty replay buffer",
+                      file=sys.stderr)
+            else:
+                try:
+                    model.load_replay_buffer(buffer)
+                except Exception as err:  # noqa: BLE001
+                    print(f"arm6r train: warning: replay buffer {buffer.name} is damaged "
+                          f"({type(err).__name__}); trying the previous checkpoint", file=sys.stderr)
+                    continue
+        return model, path
+    raise FileNotFoundError(f"--resume: every checkpoint in {run / 'checkpoints'} is damaged")
+
+
+def _record_call(run: Path, args: TrainArgs, hp: dict, argv: list[str]) -> None:
+    command = shlex.join(argv) + "\n"
+    if args.resume:
+        with atomic_path(run / "command.txt") as tmp:
+            previous = (run / "command.txt").read_text() if (run / "command.txt").exists() else ""
+            tmp.write_text(previous + command)
+        resumes = load_yaml(run / "resumes.yml", "resume log") if (run / "resumes.yml").exists() else []
+        atomic_write_text(run / "resumes.yml", yaml.safe_dump([*resumes, vars(args)], sort_keys=False))
+        return
+    atomic_write_text(run / "config.yml", yaml.safe_dump({"env_id": args.env, "algo": args.algo, **hp},
+                                                          sort_keys=False))
+    atomic_write_text(run / "args.yml", yaml.safe_dump(vars(args), sort_keys=False))
+    atomic_write_text(run / "command.txt", command)
+
+
 def train(args: TrainArgs, argv: list[str] | None = None) -> Path:
     """Train, evaluate periodically, checkpoint; returns the run folder."""
     import torch
-    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback, EvalCallback
-    from stable_baselines3.common.logger import configure
+    from arm6r_gym.agents.callbacks import AppendingCSV, AtomicCheckpoint, ResumableEval, StderrTable, WallClockLimit
+    from stable_baselines3.common.callbacks import CallbackList
+    from stable_baselines3.common.logger import Logger, TensorBoardOutputFormat
 
     check_env_id(args.env)
-    torch.set_num_threads(args.threads)
     cls = algo_class(args.algo)
-    hp = load_hyperparams(args.algo, args.env, args.config)
-    hp.update(parse_overrides(args.hp))
-    if args.timesteps is not None:
-        hp["n_timesteps"] = args.timesteps
-    if args.n_envs is not None:
-        hp["n_envs"] = args.n_envs
-    if args.max_minutes is not None:
-        hp["max_minutes"] = args.max_minutes
-    env_kwargs = {"interpolation": args.interpolation, **hp.get("env_kwargs", {})}
+    hp, _ = _resolve_hyperparams(args, cls)
     run = _prepare_run_dir(args)
-    (run / "config.yml").write_text(yaml.safe_dump({"env_id": args.env, "algo": args.algo, **hp},
-                                                   sort_keys=False))
-    (run / "args.yml").write_text(yaml.safe_dump(vars(args), sort_keys=False))
-    (run / "command.txt").write_text(shlex.join(argv if argv is not None else sys.argv) + "\n")
-
-    env = _make_vec_env(args.env, int(hp.get("n_envs", 1)), hp.get("vec_env", "dummy"), args.seed, env_kwargs)
-    eval_env = _make_vec_env(args.env, 1, "dummy", args.seed + 10_000, env_kwargs)
-    checkpoints = sorted((run / "checkpoints").glob("model_*_steps.zip"),
-                         key=lambda p: int(p.stem.split("_")[1])) if args.resume else []
-    if checkpoints:
-        model = cls.load(checkpoints[-1], env=env, device=args.device)
-        buffer = checkpoints[-1].with_name(checkpoints[-1].stem.replace("model", "model_replay_buffer") + ".pkl")
-        if buffer.exists() and hasattr(model, "load_replay_buffer"):
-            model.load_replay_buffer(buffer)
-    else:
-        model = cls(env=env, seed=args.seed, verbose=0, device=args.device, **_algo_kwargs(hp, env, args.algo))
-    model.set_logger(configure(str(run), ["stdout", "csv", "tensorboard"]))
-
+    torch.set_num_threads(args.threads)
+    env_kwargs = {"interpolation": args.interpolation, **hp.get("env_kwargs", {})}
     n_envs = int(hp.get("n_envs", 1))
-    callbacks = [
-        CheckpointCallback(save_freq=max(1, args.checkpoint_freq // n_envs), save_path=str(run / "checkpoints"),
-                           name_prefix="model", save_replay_buffer=hasattr(model, "replay_buffer")),
-        EvalCallback(eval_env, n_eval_episodes=int(hp.get("eval_episodes", 30)),
-                     eval_freq=max(1, int(hp.get("eval_freq", 5000)) // n_envs),
-                     log_path=str(run / "eval"), best_model_save_path=str(run), deterministic=True),
-    ]
-    if hp.get("max_minutes"):
-        callbacks.append(_WallClockLimit.make(float(hp["max_minutes"])))
-    t0 = time.perf_counter()
-    model.learn(total_timesteps=int(hp["n_timesteps"]), callback=CallbackList(callbacks),
-                progress_bar=args.progress, reset_num_timesteps=not checkpoints)
-    model.save(run / "model.zip")
-    summary = {"env_id": args.env, "algo": args.algo, "timesteps": int(model.num_timesteps),
-               "wall_time_s": time.perf_counter() - t0, "seed": args.seed}
-    (run / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
-    env.close()
-    eval_env.close()
+    env = _make_vec_env(args.env, n_envs, hp.get("vec_env", "dummy"), args.seed, env_kwargs)
+    eval_env = None
+    try:
+        if args.resume:
+            model, checkpoint = _load_checkpoint(cls, run, env, args)
+            print(f"arm6r train: resuming {run} from {checkpoint.name} ({model.num_timesteps} of "
+                  f"{hp['n_timesteps']} steps)", file=sys.stderr)
+        else:
+            model = cls(env=env, seed=args.seed, verbose=0, device=args.device, **_algo_kwargs(hp, env, args.algo))
+        _record_call(run, args, hp, argv if argv is not None else sys.argv)
+        eval_env = _make_vec_env(args.env, 1, "dummy", args.seed + 10_000, env_kwargs)
+        model.set_logger(Logger(str(run), [AppendingCSV(run / "progress.csv"), StderrTable(args.log_every),
+                                           TensorBoardOutputFormat(str(run / "tb"))]))
+        callbacks = [
+            AtomicCheckpoint(max(1, args.checkpoint_freq // n_envs), run / "checkpoints"),
+            ResumableEval(eval_env, run, n_eval_episodes=int(hp.get("eval_episodes", 30)),
+                          eval_freq=max(1, int(hp.get("eval_freq", 5000)) // n_envs), deterministic=True),
+        ]
+        if hp.get("max_minutes"):
+            callbacks.append(WallClockLimit(float(hp["max_minutes"])))
+        remaining = int(hp["n_timesteps"]) - int(model.num_timesteps)
+        t0 = time.perf_counter()
+        if remaining > 0:
+            model.learn(total_timesteps=remaining, callback=CallbackList(callbacks),
+                        progress_bar=args.progress, reset_num_timesteps=not args.resume)
+        with atomic_path(run / "model.zip", suffix=".zip") as tmp:
+            model.save(tmp)
+        previous = json.loads((run / "summary.json").read_text()) if (run / "summary.json").exists() else {}
+        summary = {"env_id": args.env, "algo": args.algo, "timesteps": int(model.num_timesteps),
+                   "wall_time_s": previous.get("wall_time_s", 0.0) + time.perf_counter() - t0,
+                   "seed": args.seed, "resumes": previous.get("resumes", -1) + 1}
+        atomic_write_text(run / "summary.json", json.dumps(summary, indent=2) + "\n")
+    finally:
+        env.close()
+        if eval_env is not None:
+            eval_env.close()
     return run

@@ -37,7 +37,8 @@ def cmd_train(args: argparse.Namespace) -> int:
                       seed=args.seed, n_envs=args.n_envs, hp=args.hp, interpolation=args.interpolation,
                       max_minutes=args.max_minutes, force=args.force, resume=args.resume,
                       progress=not args.no_progress, checkpoint_freq=args.checkpoint_freq,
-                      config=args.config)
+                      config=args.config, allow_empty_buffer=args.allow_empty_buffer,
+                      log_every=args.log_every)
     run = train(targs, argv=["arm6r", *sys.argv[1:]] if args.argv is None else args.argv)
     print(f"run folder: {run}")
     return 0
@@ -45,7 +46,13 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 def cmd_eval(args: argparse.Namespace) -> int:
     from arm6r_gym.agents.evaluate import evaluate, format_report, write_json
+    from arm6r_gym.files import check_output
 
+    # Outputs are checked before any episode runs: a bad path fails in a second, not after the run.
+    if args.json:
+        check_output(args.json, args.force, (".json",))
+    if args.video:
+        check_output(args.video, args.force, (".gif", ".mp4"))
     report = evaluate(args.env, policy=args.policy, episodes=args.episodes, seed=args.seed,
                       interpolation=args.interpolation, n_envs=args.n_envs, video=args.video,
                       progress=not args.no_progress)
@@ -75,6 +82,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
     import json
 
     from arm6r_gym.experiments import compare_planners, format_comparison
+    from arm6r_gym.files import atomic_write_text
 
     if args.n < 1:
         raise ValueError(f"--n must be >= 1, got {args.n}")
@@ -83,8 +91,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
     results = compare_planners(n=args.n, seed=args.seed, progress=not args.no_progress)
     print(format_comparison(results))
     if args.json:
-        with open(args.json, "w") as f:
-            json.dump(results, f, indent=2)
+        atomic_write_text(args.json, json.dumps(results, indent=2) + "\n")
     return 0
 
 
@@ -106,13 +113,9 @@ def cmd_gui(args: argparse.Namespace) -> int:
 
 
 def _check_out(path: str, suffixes: tuple[str, ...], force: bool) -> None:
-    from pathlib import Path
+    from arm6r_gym.files import check_output
 
-    p = Path(path)
-    if p.suffix.lower() not in suffixes:
-        raise ValueError(f"{path}: the output must end in {' or '.join(suffixes)}")
-    if p.exists() and not force:
-        raise FileExistsError(f"{path} exists; pass --force to overwrite it")
+    check_output(path, force, suffixes)
 
 
 def _add_common(p: argparse.ArgumentParser) -> None:
@@ -121,6 +124,20 @@ def _add_common(p: argparse.ArgumentParser) -> None:
                    help="joint trajectory polynomial")
     p.add_argument("--seed", type=int, default=0, help="random seed")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def _positive_int(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
+    return value
+
+
+def _nonnegative_int(text: str) -> int:
+    value = int(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
+    return value
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -143,15 +160,22 @@ def build_parser() -> argparse.ArgumentParser:
     _add_common(p)
     p.add_argument("--algo", choices=["ppo", "sac", "td3", "tqc"], default="sac", help="algorithm")
     p.add_argument("--out", default="", help="run folder (default runs/ALGO_ENV_sSEED)")
-    p.add_argument("--timesteps", type=int, default=None, help="override n_timesteps")
-    p.add_argument("--n-envs", type=int, default=None, help="override the number of parallel envs")
+    p.add_argument("--timesteps", type=_positive_int, default=None,
+                   help="total environment steps of the run (a resume continues up to it)")
+    p.add_argument("--n-envs", type=_positive_int, default=None, help="override the number of parallel envs")
     p.add_argument("--hp", nargs="*", default=[], metavar="KEY=VALUE",
                    help="override hyperparameters, YAML-typed (e.g. learning_rate=3e-4)")
     p.add_argument("--max-minutes", type=float, default=None, help="stop after this much wall time")
-    p.add_argument("--checkpoint-freq", type=int, default=10_000, help="checkpoint every N steps")
+    p.add_argument("--checkpoint-freq", type=_positive_int, default=10_000, help="checkpoint every N steps")
     p.add_argument("--config", default=None, help="hyperparameter YAML (default configs/train/ALGO.yml)")
-    p.add_argument("--force", action="store_true", help="overwrite an existing run folder")
-    p.add_argument("--resume", action="store_true", help="continue from the run folder's last checkpoint")
+    p.add_argument("--log-every", type=_nonnegative_int, default=5_000, metavar="N",
+                   help="print SB3's table on stderr at most every N steps (0: never; progress.csv has every row)")
+    p.add_argument("--force", action="store_true",
+                   help="replace an existing run folder (only one this trainer made)")
+    p.add_argument("--resume", action="store_true",
+                   help="continue from the run folder's newest good checkpoint to --timesteps in total")
+    p.add_argument("--allow-empty-buffer", action="store_true",
+                   help="with --resume: go on even if the checkpoint's replay buffer is missing")
     p.set_defaults(func=cmd_train, argv=None)
 
     p = sub.add_parser("eval", help="evaluate a policy (planner, random, or a model .zip)",
@@ -163,6 +187,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--n-envs", type=int, default=1, help="parallel environments (SubprocVecEnv)")
     p.add_argument("--json", default=None, metavar="PATH", help="write the results as JSON")
     p.add_argument("--video", default=None, metavar="PATH", help="GIF or MP4 of the first episodes")
+    p.add_argument("--force", action="store_true", help="overwrite existing --json/--video files")
     p.set_defaults(func=cmd_eval)
 
     p = sub.add_parser("plot", help="figures of the source's results", formatter_class=fmt)
@@ -213,8 +238,10 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     try:
         return int(args.func(args) or 0)
-    except (ValueError, FileNotFoundError, FileExistsError, ImportError, RuntimeError) as err:
-        print(f"arm6r {args.command}: error: {err}", file=sys.stderr)
+    except (ValueError, TypeError, OSError, ImportError, RuntimeError) as err:
+        # one line, never a traceback, for what a user can fix (OSError: disk full, read-only, ...)
+        message = " ".join(str(err).split()) or type(err).__name__
+        print(f"arm6r {args.command}: error: {message}", file=sys.stderr)
         return 2
 
 

@@ -35,9 +35,17 @@ Singular cases and the defined choice made in each:
 
 * wrist point on the base axis (``hypot(w_x, w_y) < 1e-12`` m): ``q1`` is free; it keeps the
   reference value ``q_ref[0]`` when one is given, else 0 (the other shoulder branch adds π);
-* approach axis parallel to joints 2-4 (``a ∥ z1`` within 1e-9, i.e. ``q5 = 0``): ``q234`` is free
-  (``q6`` absorbs it); it keeps ``q_ref[1] + q_ref[2] + q_ref[3]`` when a reference is given,
-  else the direction from the shoulder to the wrist point, ``atan2(w_z − L1, w·r)``;
+* approach axis parallel to joints 2-4 (``a ∥ z1`` within 1e-10, i.e. ``q5 = 0``): ``q234`` is
+  free (``q6`` absorbs it), a one-parameter family of solutions. Within the family the choice
+  is the in-limit member whose ``q234`` is closest to ``q_ref[1] + q_ref[2] + q_ref[3]`` (without a
+  reference: to the direction from the shoulder to the wrist point, ``atan2(w_z − L1, w·r)``),
+  found on a grid plus the members that put joint 2 or 3 exactly on a limit or stretch the
+  elbow, refined by bisection up to the edge of the in-limit set;
+* near that singularity (``|a|`` in the arm plane below 1e-6) the pose fixes ``q234`` only to
+  about 1e-16 / that size, enough to push a joint on its limit (or a stretched elbow) out.
+  Where the formula's solution is out of limits, the members of the family within
+  ``FAMILY_TOL / size`` of it (they reproduce the pose to ``FAMILY_TOL`` = 1e-10) are searched
+  by the same rule;
 * stretched or folded elbow (``|cos q3|`` within 1e-9 of 1): ``cos q3`` is clipped to ±1, the
   two elbow branches coincide and :func:`ik` returns the solution once.
 
@@ -75,7 +83,13 @@ LIMIT_TOL = 1e-9
 #: Tolerance on |cos q3| - 1 before a pose counts as beyond reach.
 REACH_TOL = 1e-9
 _AXIS_EPS = 1e-12
-_WRIST_EPS = 1e-9
+_WRIST_EPS = 1e-10
+#: Hand positions farther than this from the base (m) are out of reach without arithmetic.
+_FAR = 1e6
+#: Below this |a projected on the arm plane| the wrist counts as near-singular (see ik).
+_NEAR_WRIST = 1e-6
+#: Pose error (rad, ~m) allowed when a near-singular q234 moves within its family.
+FAMILY_TOL = 1e-10
 _TWO_PI = 2.0 * np.pi
 
 #: Names of the 8 branches, index ``4·shoulder + 2·wrist + elbow``.
@@ -228,6 +242,8 @@ def _check_poses(T: np.ndarray) -> np.ndarray:
         raise ValueError(f"pose must have shape (..., 4, 4), got {T.shape}")
     if not np.all(np.isfinite(T)):
         raise ValueError("pose contains NaN or infinite entries")
+    if np.any(T[..., 3, :] != np.array([0.0, 0.0, 0.0, 1.0])):
+        raise ValueError("pose bottom row must be [0, 0, 0, 1]")
     n, o, a = T[..., :3, 0], T[..., :3, 1], T[..., :3, 2]
     # orthonormal with det +1  <=>  |n| = |o| = 1, n ⊥ o and a = n × o
     err = np.maximum(np.abs(np.einsum("...i,...i->...", n, n) - 1.0),
@@ -333,8 +349,19 @@ def ik_batch(T: np.ndarray, lengths, limits, q_ref: np.ndarray | None = None) ->
             ok &= (qj >= lo[j]) & (qj <= hi[j])
             Q[:, :, :, e, j] = np.clip(qj, limits[j, 0], limits[j, 1])
         within[..., e] = ok
-    reachable = np.broadcast_to(reach[..., None], (N, 2, 2, 2)).reshape(N, 8)
-    return IKResult(q=Q.reshape(N, 8, 6), reachable=reachable, valid=within.reshape(N, 8))
+    Q = Q.reshape(N, 8, 6)
+    reachable = np.broadcast_to(reach[..., None], (N, 2, 2, 2)).reshape(N, 8).copy()
+    valid = within.reshape(N, 8)
+    # Rows at or near the wrist singularity, or far away, take the scalar path (its family
+    # search, module docstring): the two stay equal by construction. They are rare.
+    special = (np.hypot(ar, az) < _NEAR_WRIST).any(axis=1) | (np.abs(p).max(axis=1) > _FAR)
+    for i in np.flatnonzero(special):
+        Qi, bi, _ = ik(T[i], lengths, limits, None if q_ref is None else q_ref[i])
+        valid[i] = False
+        valid[i, bi] = True
+        reachable[i, bi] = True
+        Q[i, bi] = Qi
+    return IKResult(q=Q, reachable=reachable, valid=valid)
 
 
 def _wrap_scalar(v: float) -> float:
@@ -366,12 +393,17 @@ def ik(T: np.ndarray, lengths, limits, q_ref=None) -> tuple[np.ndarray, np.ndarr
            abs(nz * ox - nx * oz - ay), abs(nx * oy - ny * ox - az)) > 1e-6:
         raise ValueError("pose rotation is not a proper rotation matrix "
                          "(columns must be orthonormal with z = x × y)")
+    if rows[3] != [0.0, 0.0, 0.0, 1.0]:
+        raise ValueError(f"pose bottom row must be [0, 0, 0, 1], got {rows[3]}")
     lim = limits.tolist() if isinstance(limits, np.ndarray) else limits
+    if math.hypot(px, py, pz) > _FAR:
+        return np.zeros((0, 6)), np.zeros(0, dtype=int), "out_of_reach"
     wx, wy, wz = px - L5 * ax, py - L5 * ay, pz - L5 * az
     rho = math.hypot(wx, wy)
     axis = rho < _AXIS_EPS
     phi = (0.0 if q_ref is None else float(q_ref[0])) if axis else math.atan2(wy, wx)
     h = wz - L1
+    pref = None if q_ref is None else float(q_ref[1]) + float(q_ref[2]) + float(q_ref[3])
     sols: list[list[float]] = []
     branches: list[int] = []
     any_reach = False
@@ -380,53 +412,175 @@ def ik(T: np.ndarray, lengths, limits, q_ref=None) -> tuple[np.ndarray, np.ndarr
         c1, s1 = math.cos(q1), math.sin(q1)
         rs = (wx * c1 + wy * s1) if axis else (rho if s == 0 else -rho)
         ar = ax * c1 + ay * s1
-        if math.hypot(ar, az) < _WRIST_EPS:
-            q234_0 = (math.atan2(h, rs) if q_ref is None
-                      else float(q_ref[1]) + float(q_ref[2]) + float(q_ref[3]))
+        terms = (ar, az, ax * s1 - ay * c1, nx * c1 + ny * s1, nz, ox * c1 + oy * s1, oz)
+        wrist = math.hypot(ar, az)
+        if wrist < _WRIST_EPS:
+            found, reach = [], False
         else:
-            q234_0 = math.atan2(az, ar)
-        za = ax * s1 - ay * c1
-        nr = nx * c1 + ny * s1
-        orr = ox * c1 + oy * s1
-        for f in (0, 1):
-            q234 = q234_0 + f * math.pi
-            c234, s234 = math.cos(q234), math.sin(q234)
-            x = rs - L4 * c234
-            z = h - L4 * s234
-            D = (x * x + z * z - L2 * L2 - L3 * L3) / (2.0 * L2 * L3)
-            if abs(D) > 1.0 + REACH_TOL:
-                continue
-            any_reach = True
-            D = min(1.0, max(-1.0, D))
-            s3a = math.sqrt(1.0 - D * D)
-            q5 = math.atan2(c234 * ar + s234 * az, za)
-            q6 = math.atan2(-s234 * nr + c234 * nz, -s234 * orr + c234 * oz)
-            base = math.atan2(z, x)
-            for e in (0, 1):
-                s3 = s3a if e == 0 else -s3a
-                q3 = math.atan2(s3, D)
-                q2 = base - math.atan2(L3 * s3, L2 + L3 * D)
-                q = [_wrap_scalar(v) for v in (q1, q2, q3, q234 - q2 - q3, q5, q6)]
-                ok = True
-                for j in range(6):
-                    lo, hi = lim[j]
-                    if q[j] < lo - LIMIT_TOL or q[j] > hi + LIMIT_TOL:
-                        ok = False
-                        break
-                    q[j] = min(hi, max(lo, q[j]))
-                if not ok or any(max(abs(u - v) for u, v in zip(q, prev)) < 1e-9 for prev in sols):
-                    continue
+            found, reach = _regular_solutions(q1, rs, h, terms, lengths, lim, math.atan2(az, ar))
+        if not found and wrist < _NEAR_WRIST:
+            found = _singular_solutions(q1, rs, h, terms, lengths, lim, wrist, pref)
+            reach |= bool(found)
+        any_reach |= reach
+        for f_e, q in found:
+            if not any(max(abs(u - v) for u, v in zip(q, prev)) < 1e-9 for prev in sols):
                 sols.append(q)
-                branches.append(4 * s + 2 * f + e)
+                branches.append(4 * s + f_e)
     reason = None
     if not sols:
         if any_reach:
             reason = "joint_limits"
-        elif math.sqrt(px * px + py * py + (pz - L1) ** 2) <= L2 + L3 + L4 + L5:
+        elif math.hypot(px, py, pz - L1) <= L2 + L3 + L4 + L5:
             reason = "orientation"
         else:
             reason = "out_of_reach"
     return np.array(sols, dtype=float).reshape(-1, 6), np.array(branches, dtype=int), reason
+
+
+def _regular_solutions(q1, rs, h, terms, lengths, lim, q234_0):
+    """The in-limit solutions [(2·wrist + elbow, q list), ...] of one shoulder branch away from
+    the wrist singularity, and whether the planar sub-problem had a solution."""
+    L1, L2, L3, L4, L5 = lengths
+    ar, az, za, nr, nz, orr, oz = terms
+    found, any_reach = [], False
+    for f in (0, 1):
+        q234 = q234_0 + f * math.pi
+        c234, s234 = math.cos(q234), math.sin(q234)
+        x = rs - L4 * c234
+        z = h - L4 * s234
+        D = (x * x + z * z - L2 * L2 - L3 * L3) / (2.0 * L2 * L3)
+        if abs(D) > 1.0 + REACH_TOL:
+            continue
+        any_reach = True
+        D = min(1.0, max(-1.0, D))
+        s3a = math.sqrt(1.0 - D * D)
+        q5 = math.atan2(c234 * ar + s234 * az, za)
+        q6 = math.atan2(-s234 * nr + c234 * nz, -s234 * orr + c234 * oz)
+        base = math.atan2(z, x)
+        for e in (0, 1):
+            s3 = s3a if e == 0 else -s3a
+            q3 = math.atan2(s3, D)
+            q2 = base - math.atan2(L3 * s3, L2 + L3 * D)
+            q = [_wrap_scalar(v) for v in (q1, q2, q3, q234 - q2 - q3, q5, q6)]
+            if all(lo - LIMIT_TOL <= v <= hi + LIMIT_TOL for v, (lo, hi) in zip(q, lim)):
+                found.append((2 * f + e, [min(hi, max(lo, v)) for v, (lo, hi) in zip(q, lim)]))
+    return found, any_reach
+
+
+def _singular_solutions(q1, rs, h, terms, lengths, lim, wrist, pref):
+    """At and near the wrist singularity (SPEC §3): the in-limit members of the q234 family
+    closest to the reference's q2 + q3 + q4 (``pref``, or without one the shoulder-to-wrist
+    direction at the singularity and the pose's own value near it).
+
+    At the singularity (``wrist < _WRIST_EPS``) every q234 gives the pose (q6 absorbs it).
+    Near it the pose fixes q234 only to ~1e-16 / wrist rad, which can push a joint on its
+    limit, or a stretched elbow, out; members within FAMILY_TOL / wrist of the pose's value
+    reproduce the pose to FAMILY_TOL and are searched."""
+    ar, az = terms[0], terms[1]
+    if wrist < _WRIST_EPS:
+        centre = math.atan2(h, rs) if pref is None else pref
+        return _family(q1, rs, h, terms, lengths, lim, centre, math.pi, centre)
+    window = min(math.pi, FAMILY_TOL / wrist)
+    found = []
+    for f in (0, 1):
+        centre = math.atan2(az, ar) + f * math.pi
+        target = centre if pref is None else centre + max(-window, min(window, _wrap_scalar(pref - centre)))
+        found += [(2 * f + e, q) for e, q in _family(q1, rs, h, terms, lengths, lim, centre, window, target)]
+    return found
+
+
+def _family_joints(q1, rs, h, wrist_terms, lengths, q234):
+    """Joints (M, 2, 6) and planar reach (M,) for candidate values q234 (M,) of one shoulder
+    branch: elbow + and - (the formulas of :func:`ik`, vectorised over q234)."""
+    L1, L2, L3, L4, L5 = lengths
+    ar, az, za, nr, nz, orr, oz = wrist_terms
+    c234, s234 = np.cos(q234), np.sin(q234)
+    x = rs - L4 * c234
+    z = h - L4 * s234
+    D = (x * x + z * z - L2 * L2 - L3 * L3) / (2.0 * L2 * L3)
+    reach = np.abs(D) <= 1.0 + REACH_TOL
+    D = np.clip(D, -1.0, 1.0)
+    s3a = np.sqrt(1.0 - D * D)
+    Q = np.empty((len(q234), 2, 6))
+    Q[:, :, 0] = q1
+    Q[:, :, 4] = np.arctan2(c234 * ar + s234 * az, za)[:, None]
+    Q[:, :, 5] = np.arctan2(-s234 * nr + c234 * nz, -s234 * orr + c234 * oz)[:, None]
+    base = np.arctan2(z, x)
+    for e, sign in ((0, 1.0), (1, -1.0)):
+        q3 = np.arctan2(sign * s3a, D)
+        q2 = base - np.arctan2(L3 * sign * s3a, L2 + L3 * D)
+        Q[:, e, 1], Q[:, e, 2], Q[:, e, 3] = q2, q3, q234 - q2 - q3
+    return _wrap(Q), reach
+
+
+def _circle_hits(c1, r1, c2, r2) -> list[np.ndarray]:
+    """Intersections of two circles in the plane (a tangent counts once, within 1e-12)."""
+    c1, c2 = np.asarray(c1, dtype=float), np.asarray(c2, dtype=float)
+    d = float(np.hypot(*(c2 - c1)))
+    if d < 1e-15:
+        return []
+    along = (d * d + r1 * r1 - r2 * r2) / (2 * d)
+    h2 = r1 * r1 - along * along
+    if h2 < -1e-12:
+        return []
+    u = (c2 - c1) / d
+    base = c1 + along * u
+    off = math.sqrt(max(h2, 0.0)) * np.array([-u[1], u[0]])
+    return [base + off, base - off]
+
+
+def _snapped(rs, h, lengths, lim, centre, window) -> list[float]:
+    """Values of q234 at which, on the singular family of one shoulder, joint 2 or 3 sits
+    exactly on a limit or the elbow is exactly stretched. A member with two joints on their
+    limits is a single point of the family that no grid finds; these values do."""
+    L1, L2, L3, L4, L5 = lengths
+    hits = []
+    for q3 in (lim[2][0], lim[2][1], 0.0):               # |joint-4 origin| fixed by q3
+        radius = math.sqrt(max(L2 * L2 + L3 * L3 + 2 * L2 * L3 * math.cos(q3), 0.0))
+        hits += _circle_hits((rs, h), L4, (0.0, 0.0), radius)
+    for q2 in (lim[1][0], lim[1][1]):                    # elbow fixed by q2
+        hits += _circle_hits((rs, h), L4, (L2 * math.cos(q2), L2 * math.sin(q2)), L3)
+    values = [math.atan2(h - P[1], rs - P[0]) for P in hits]
+    return [centre + _wrap_scalar(v - centre) for v in values if abs(_wrap_scalar(v - centre)) <= window]
+
+
+def _family(q1, rs, h, wrist_terms, lengths, lim, centre, window, target, n_grid=361):
+    """The in-limit solutions of the one-parameter family ``q234 ∈ centre ± window`` of one
+    shoulder branch, each elbow's with q234 closest to ``target``: [(elbow, q list), ...].
+
+    A grid finds the in-limit values; bisection then moves the chosen one towards the
+    target up to the edge of the in-limit set (to 1e-12 rad)."""
+    lim = np.asarray(lim, dtype=float)
+    # tighter than LIMIT_TOL: the member is chosen on the limit, so clipping moves no joint
+    lo, hi = lim[:, 0] - 1e-12, lim[:, 1] + 1e-12
+
+    def valid(q234):
+        Q, reach = _family_joints(q1, rs, h, wrist_terms, lengths, np.atleast_1d(q234))
+        ok = np.all((Q >= lo) & (Q <= hi), axis=-1) & reach[:, None]
+        return Q, ok
+
+    grid = np.concatenate([centre + np.linspace(-window, window, n_grid), [target],
+                           _snapped(rs, h, lengths, lim, centre, window)])
+    Q, ok = valid(grid)
+    found = []
+    for e in (0, 1):
+        if not ok[:, e].any():
+            continue
+        dist = np.where(ok[:, e], np.abs(_wrap(grid - target)), np.inf)
+        good = grid[int(np.argmin(dist))]
+        bad = good + _wrap_scalar(target - good)
+        if dist.min() > 0:                      # bisect between the in-limit value and the target
+            for _ in range(60):
+                mid = 0.5 * (good + bad)
+                if valid(mid)[1][0, e]:
+                    good = mid
+                else:
+                    bad = mid
+                if abs(bad - good) < 1e-12:
+                    break
+        q = np.clip(valid(good)[0][0, e], lim[:, 0], lim[:, 1])
+        found.append((e, q.tolist()))
+    return found
 
 
 def select_closest(Q: np.ndarray, valid: np.ndarray, q_ref: np.ndarray):

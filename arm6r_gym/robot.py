@@ -7,16 +7,17 @@ source unit.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from arm6r_gym import kinematics as kin
 from arm6r_gym.kinematics import UnreachablePose
+from arm6r_gym.yamlfile import load_yaml, short
 
 __all__ = ["Arm6R", "GripperSpec", "UnreachablePose", "default_config_path"]
 
@@ -71,13 +72,7 @@ class Arm6R:
         wrong type, a non-positive length or a lower limit above its upper limit.
         """
         path = Path(path)
-        try:
-            data = yaml.safe_load(path.read_text())
-        except FileNotFoundError:
-            raise FileNotFoundError(f"{path}: robot config file not found") from None
-        except yaml.YAMLError as err:
-            raise ValueError(f"{path}: not valid YAML: {err}") from None
-        return cls.from_dict(data, source=str(path))
+        return cls.from_dict(load_yaml(path, "robot config"), source=str(path))
 
     @classmethod
     def from_dict(cls, data: Any, source: str = "<dict>") -> Arm6R:
@@ -153,6 +148,8 @@ _TOP_KEYS = {
     "link_radius", "link_density", "gripper",
 }
 _LENGTH_KEYS = ("L1", "L2", "L3", "L4", "L5")
+#: Robot names go into the generated URDF (and file names): a safe pattern, nothing to escape.
+_NAME = re.compile(r"[A-Za-z0-9_.-]{1,64}")
 
 
 def _fail(source: str, key: str, reason: str):
@@ -161,7 +158,7 @@ def _fail(source: str, key: str, reason: str):
 
 def _number(source, key, value, positive=True) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        _fail(source, key, f"expected a number, got {type(value).__name__} {value!r}")
+        _fail(source, key, f"expected a number, got {type(value).__name__} {short(value)}")
     value = float(value)
     if not np.isfinite(value):
         _fail(source, key, f"must be finite, got {value}")
@@ -172,13 +169,13 @@ def _number(source, key, value, positive=True) -> float:
 
 def _vector(source, key, value, n=6) -> tuple[float, ...]:
     if not isinstance(value, list) or len(value) != n:
-        _fail(source, key, f"expected a list of {n} numbers, got {value!r}")
+        _fail(source, key, f"expected a list of {n} numbers, got {short(value)}")
     return tuple(_number(source, f"{key}[{i}]", v) for i, v in enumerate(value))
 
 
 def _parse_lengths(source: str, raw: Any, scale: float) -> tuple[float, ...]:
     if not isinstance(raw, dict):
-        _fail(source, "lengths", f"expected a mapping L1..L5, got {raw!r}")
+        _fail(source, "lengths", f"expected a mapping L1..L5, got {short(raw)}")
     for key in raw:
         if key not in _LENGTH_KEYS:
             _fail(source, f"lengths.{key}", "unknown key (known: L1, L2, L3, L4, L5)")
@@ -192,12 +189,12 @@ def _parse_lengths(source: str, raw: Any, scale: float) -> tuple[float, ...]:
 
 def _parse_limits(source: str, raw: Any) -> np.ndarray:
     if not isinstance(raw, list) or len(raw) != 6:
-        _fail(source, "joint_limits_deg", f"expected 6 [lower, upper] pairs, got {raw!r}")
+        _fail(source, "joint_limits_deg", f"expected 6 [lower, upper] pairs, got {short(raw)}")
     limits = np.zeros((6, 2))
     for i, pair in enumerate(raw):
         key = f"joint_limits_deg[{i}]"
         if not isinstance(pair, list) or len(pair) != 2:
-            _fail(source, key, f"expected [lower, upper], got {pair!r}")
+            _fail(source, key, f"expected [lower, upper], got {short(pair)}")
         lo, hi = (_number(source, key, v, positive=False) for v in pair)
         if lo > hi:
             _fail(source, key, f"lower limit {lo} is above upper limit {hi}")
@@ -210,7 +207,7 @@ def _parse_limits(source: str, raw: Any) -> np.ndarray:
 
 def _parse_gripper(source: str, raw: Any) -> GripperSpec:
     if not isinstance(raw, dict):
-        _fail(source, "gripper", f"expected a mapping, got {raw!r}")
+        _fail(source, "gripper", f"expected a mapping, got {short(raw)}")
     known = GripperSpec.__dataclass_fields__
     for key in raw:
         if key not in known:
@@ -228,8 +225,8 @@ def _parse_config(data: Any, source: str) -> Arm6R:
         if key not in data:
             _fail(source, key, "missing")
     name = data.get("name", "arm6r")
-    if not isinstance(name, str):
-        _fail(source, "name", f"expected a string, got {name!r}")
+    if not isinstance(name, str) or not _NAME.fullmatch(name):
+        _fail(source, "name", f"expected 1-64 letters, digits, '_', '-' or '.', got {short(name)}")
     scale = _number(source, "scale", data["scale"])
     kwargs: dict[str, Any] = {}
     for key in ("max_velocity", "max_effort"):

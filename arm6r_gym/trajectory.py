@@ -32,7 +32,9 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = [
+    "MAX_SAMPLES",
     "METHODS",
+    "MIN_SEGMENT",
     "VIA_RULES",
     "Trajectory",
     "cubic_coefficients",
@@ -42,6 +44,11 @@ __all__ = [
 ]
 
 METHODS = ("cubic", "quintic")
+#: Shortest segment plan() accepts, s: below it the coefficients (∝ 1/T⁵) lose the end
+#: points to rounding (a 1e-8 s segment misses its end by 0.03 rad).
+MIN_SEGMENT = 1e-3
+#: Most samples plan() returns (about 200 MB of arrays for 6 joints).
+MAX_SAMPLES = 5_000_000
 VIA_RULES = ("source", "rest")
 
 
@@ -96,6 +103,12 @@ def via_point_boundary_values(q_via: np.ndarray, times: np.ndarray, via_rule: st
     return v, a
 
 
+def _head(values: np.ndarray, n: int = 8) -> str:
+    """The first n values of an array, for an error message."""
+    shown = ", ".join(f"{v:g}" for v in values[:n])
+    return f"[{shown}{', ...' if len(values) > n else ''}] ({len(values)} values)"
+
+
 def _validate(q_via, times, method, dt, via_rule):
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
@@ -112,11 +125,32 @@ def _validate(q_via, times, method, dt, via_rule):
                          f"{q_via.shape}, got {times.shape}")
     if not (np.isfinite(q_via).all() and np.isfinite(times).all()):
         raise ValueError("q_via and times must be finite (found NaN or infinity)")
-    if (times[1:] <= times[:-1]).any():
-        raise ValueError(f"times must be strictly increasing, got {times.tolist()}")
+    durations = np.diff(times)
+    if (durations <= 0).any():
+        raise ValueError(f"times must be strictly increasing, got {_head(times)}")
+    if (durations < MIN_SEGMENT).any():
+        j = int(np.argmin(durations))
+        raise ValueError(f"segment {j} lasts {durations[j]:.3g} s, shorter than the minimum "
+                         f"{MIN_SEGMENT} s (polynomials that short lose the via-points to rounding)")
     if not (np.isfinite(dt) and dt > 0):
         raise ValueError(f"dt must be a positive number of seconds, got {dt!r}")
     return q_via, times
+
+
+def _sample_times(times: np.ndarray, dt: float) -> np.ndarray:
+    """Every dt from the first via-point time, plus every via-point time exactly (grid points
+    within 1e-9 s of one give way). Memory is linear in samples plus via-points: each grid
+    point is compared with its two neighbouring via-points only (``searchsorted``)."""
+    span = times[-1] - times[0]
+    n = int(np.floor(span / dt + 1e-9))
+    if n + len(times) > MAX_SAMPLES:
+        raise ValueError(f"a span of {span:g} s sampled every {dt:g} s gives {n + 1:,} samples, "
+                         f"more than {MAX_SAMPLES:,}; use a larger dt")
+    grid = times[0] + dt * np.arange(n + 1)
+    right = np.searchsorted(times, grid).clip(0, len(times) - 1)
+    left = (right - 1).clip(0, None)
+    near = np.minimum(np.abs(grid - times[left]), np.abs(grid - times[right])) <= 1e-9
+    return np.sort(np.concatenate([grid[~near], times]))
 
 
 @dataclass(frozen=True)
@@ -213,12 +247,7 @@ def plan(q_via, times, method: str = "quintic", dt: float = 0.05,
         coeffs[..., :4] = cubic_coefficients(q_via[:-1], q_via[1:], v[:-1], v[1:], T)
     else:
         coeffs = _quintic(q_via[:-1], q_via[1:], v[:-1], v[1:], a[:-1], a[1:], T)
-    span = times[-1] - times[0]
-    n = int(np.floor(span / dt + 1e-9))
-    grid = times[0] + dt * np.arange(n + 1)
-    # Every via-point time is sampled exactly: grid points within 1e-9 s of one give way.
-    near = np.abs(grid[:, None] - times[None, :]).min(axis=1) <= 1e-9
-    t = np.sort(np.concatenate([grid[~near], times]))
+    t = _sample_times(times, dt)
     q, qd, qdd, qddd = _evaluate(times, coeffs, t, inside=True)
     return Trajectory(times=times, coeffs=coeffs, method=method, via_rule=via_rule, dt=float(dt),
                       t=t, q=q, qd=qd, qdd=qdd, qddd=qddd)

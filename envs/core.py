@@ -134,6 +134,10 @@ class Arm6RBallGraspEnv(gym.Env):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, "
                              f"got {render_mode!r}")
+        _check_make_kwargs(control_period=control_period, physics_hz=physics_hz, ik_penalty=ik_penalty,
+                           render_width=render_width, render_height=render_height, n_points=n_points,
+                           flags={"variable_duration": variable_duration,
+                                  "terminate_on_success": terminate_on_success, "timing_info": timing_info})
         self.arm = Arm6R.from_yaml(robot_config) if robot_config else Arm6R.default()
         workspace = Workspace()
         if action_mode == "ViaPoint":
@@ -171,6 +175,10 @@ class Arm6RBallGraspEnv(gym.Env):
 
     # ------------------------------------------------------------------ gym API
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        if options is not None and not isinstance(options, dict):
+            raise TypeError(f"options must be a dict or None, got {type(options).__name__}")
+        if options:
+            raise ValueError(f"unknown reset options {sorted(map(str, options))}; this env takes none")
         super().reset(seed=seed)
         self.sim.restore_state(self._initial_state)
         ball = self.task.reset(self.np_random)
@@ -199,9 +207,21 @@ class Arm6RBallGraspEnv(gym.Env):
             self._closed = True
             self.sim.close()
 
+    def __reduce_ex__(self, protocol):
+        raise TypeError(_NO_COPY)
+
+    def __deepcopy__(self, memo):
+        raise TypeError(_NO_COPY)
+
     # ------------------------------------------------------------------ helpers
     def _check_action(self, action) -> np.ndarray:
-        a = np.asarray(action, dtype=np.float64)
+        try:
+            a = np.asarray(action)
+        except (TypeError, ValueError) as err:
+            raise ValueError(f"action must be an array of numbers: {err}") from None
+        if a.dtype.kind not in "biuf":
+            raise ValueError(f"action must hold real numbers, got dtype {a.dtype}")
+        a = a.astype(np.float64)
         if a.shape != self.action_space.shape:
             raise ValueError(f"action must have shape {self.action_space.shape}, got {a.shape}")
         if not np.all(np.isfinite(a)):
@@ -224,6 +244,44 @@ class Arm6RBallGraspEnv(gym.Env):
         reward = self.task.step_reward(ball, goal, info)    # == compute_reward (tested), in floats
         terminated = (success and self.terminate_on_success) or self.action_mode.one_shot
         return reward, terminated, info
+
+
+_NO_COPY = ("an Arm6RBallGraspEnv owns a live PyBullet world and cannot be copied or pickled; "
+            "pass a constructor instead, e.g. lambda: gym.make(env_id, **kwargs) (as SubprocVecEnv "
+            "and gymnasium.make_vec take)")
+
+#: Largest render image side, pixels (TinyRenderer allocates width × height × 4 bytes twice).
+MAX_RENDER_SIDE = 4096
+
+
+def _check_make_kwargs(*, control_period, physics_hz, ik_penalty, render_width, render_height, n_points,
+                       flags) -> None:
+    """Every numeric ``gym.make`` argument checked before anything is built; the error names it."""
+    def real(name, value):
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+            raise TypeError(f"{name} must be a number, got {type(value).__name__} {value!r}")
+        if not math.isfinite(value):
+            raise ValueError(f"{name} must be finite, got {value!r}")
+        return float(value)
+
+    def integer(name, value, low, high):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+            raise TypeError(f"{name} must be an integer, got {type(value).__name__} {value!r}")
+        if not low <= value <= high:
+            raise ValueError(f"{name} must be in [{low}, {high}], got {value!r}")
+
+    if not 0 < real("control_period", control_period) <= 1.0:
+        raise ValueError(f"control_period must be in (0, 1] seconds, got {control_period!r}")
+    if not 10 <= real("physics_hz", physics_hz) <= 10_000:
+        raise ValueError(f"physics_hz must be in [10, 10000], got {physics_hz!r}")
+    if not real("ik_penalty", ik_penalty) >= 0:
+        raise ValueError(f"ik_penalty must be >= 0, got {ik_penalty!r}")
+    integer("render_width", render_width, 1, MAX_RENDER_SIDE)
+    integer("render_height", render_height, 1, MAX_RENDER_SIDE)
+    integer("n_points", n_points, 1, 100)
+    for name, value in flags.items():
+        if not isinstance(value, (bool, np.bool_)):
+            raise TypeError(f"{name} must be True or False, got {type(value).__name__} {value!r}")
 
 
 def observe(robot: Robot, goal: np.ndarray) -> dict:

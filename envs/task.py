@@ -130,6 +130,9 @@ def _info_field(info, key: str, shape) -> np.ndarray:
         return np.zeros(shape)
     if isinstance(info, dict):
         return np.broadcast_to(np.asarray(float(info.get(key, 0.0))), shape)
-    values = np.array([float(i.get(key, 0.0)) if isinstance(i, dict) else 0.0
-                       for i in np.asarray(info, dtype=object).ravel()])
-    return values.reshape(shape) if values.size == int(np.prod(shape)) else np.zeros(shape)
+    infos = np.asarray(info, dtype=object).ravel()
+    if infos.size != int(np.prod(shape)):
+        raise ValueError(f"info holds {infos.size} dicts for {int(np.prod(shape))} transitions "
+                         f"(goals of shape {shape})")
+    values = np.array([float(i.get(key, 0.0)) if isinstance(i, dict) else 0.0 for i in infos])
+    return values.reshape(shape)

@@ -125,10 +125,10 @@ def test_train_sac_her_tiny_and_resume(tmp_path):
     assert list((run / "checkpoints").glob("model_replay_buffer_*_steps.pkl"))
     with pytest.raises(FileExistsError, match="--force"):
         train(args)
-    args.resume, args.timesteps = True, 30
+    args.resume, args.timesteps, args.hp = True, 60, []
     train(args, argv=["arm6r", "train", "--resume"])
     summary = json.loads((run / "summary.json").read_text())
-    assert summary["timesteps"] >= 60, "resumed from the checkpoint instead of starting over"
+    assert summary["timesteps"] == 60, "--timesteps is the total: resumed from step 40 up to 60"
 
 
 @pytest.mark.parametrize("algo", ["td3", "tqc", "ppo"])

@@ -15,6 +15,7 @@ of solid cylinders of the configured density.
 from __future__ import annotations
 
 import math
+from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
@@ -87,7 +88,7 @@ def build_urdf(arm: Arm6R) -> str:
     palm_z = L5 + tip - g.finger_length - palm_thickness     # palm's far face meets the fingers
     grey, orange, dark = "0.75 0.75 0.78 1", "0.95 0.55 0.15 1", "0.25 0.25 0.28 1"
 
-    parts = ['<?xml version="1.0"?>', f'<robot name="{arm.name}">']
+    parts = ['<?xml version="1.0"?>', f'<robot name={quoteattr(arm.name)}>']
     parts.append(
         f'<link name="base">{_inertial(5.0, "0 0 0.01", "0 0 0", (0.05, 0.05, 0.09))}'
         f'<visual><origin xyz="0 0 0.01"/><geometry><cylinder radius="{2.2 * r:.6g}" length="0.02"/>'

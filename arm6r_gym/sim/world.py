@@ -388,6 +388,13 @@ class Simulator:
             with contextlib.suppress(pybullet.error):
                 self.client.disconnect()
 
+    def __reduce_ex__(self, protocol):
+        raise TypeError("a Simulator owns a live PyBullet connection and cannot be copied or pickled; "
+                        "build a new one from the same arguments")
+
+    def __deepcopy__(self, memo):
+        return self.__reduce_ex__(2)
+
     def __enter__(self) -> Simulator:
         return self
 

@@ -1,0 +1,163 @@
+"""Stable-Baselines3 callbacks and log writers of the trainer, built so that a run folder
+survives kills, full disks and resumes (see :mod:`arm6r_gym.agents.train`).
+
+* :class:`AtomicCheckpoint`: model and replay buffer every N steps, each written to a
+  temporary name and renamed; the buffer first, so a checkpoint's model never exists
+  without its buffer; older buffers pruned (they are the bulk of a run folder).
+* :class:`ResumableEval`: SB3's ``EvalCallback`` that appends to an existing
+  ``evaluations.npz``, keeps the best score found before a resume, and writes both the
+  evaluations and ``best_model.zip`` atomically.
+* :class:`AppendingCSV`: SB3's CSV writer that continues an existing ``progress.csv``.
+* :class:`StderrTable`: SB3's console table, on stderr, at most once every N steps.
+* :class:`WallClockLimit`: stop after a wall-time budget.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
+from stable_baselines3.common.logger import CSVOutputFormat, HumanOutputFormat, KVWriter
+
+from arm6r_gym.files import atomic_path
+
+__all__ = ["AppendingCSV", "AtomicCheckpoint", "ResumableEval", "StderrTable", "WallClockLimit",
+           "checkpoint_steps", "list_checkpoints"]
+
+_CHECKPOINT = re.compile(r"model_(\d+)_steps\.zip")
+
+
+def checkpoint_steps(path: Path) -> int:
+    return int(_CHECKPOINT.fullmatch(path.name).group(1))
+
+
+def list_checkpoints(folder: Path) -> list[Path]:
+    """Model checkpoints in ``folder``, oldest first."""
+    if not folder.is_dir():
+        return []
+    return sorted((p for p in folder.iterdir() if _CHECKPOINT.fullmatch(p.name)), key=checkpoint_steps)
+
+
+def buffer_path(checkpoint: Path) -> Path:
+    return checkpoint.with_name(f"model_replay_buffer_{checkpoint_steps(checkpoint)}_steps.pkl")
+
+
+class AtomicCheckpoint(BaseCallback):
+    """Save ``model_<steps>_steps.zip`` (and its replay buffer) every ``save_freq`` calls;
+    keep the buffers of the newest ``keep_buffers`` checkpoints."""
+
+    def __init__(self, save_freq: int, folder: str | Path, keep_buffers: int = 2):
+        super().__init__()
+        self.save_freq, self.folder, self.keep_buffers = save_freq, Path(folder), keep_buffers
+
+    def _on_step(self) -> bool:
+        if self.n_calls % self.save_freq == 0:
+            self.save()
+        return True
+
+    def save(self) -> Path:
+        self.folder.mkdir(parents=True, exist_ok=True)
+        path = self.folder / f"model_{self.num_timesteps}_steps.zip"
+        if getattr(self.model, "replay_buffer", None) is not None:
+            with atomic_path(buffer_path(path), suffix=".pkl") as tmp:
+                self.model.save_replay_buffer(tmp)
+        with atomic_path(path, suffix=".zip") as tmp:
+            self.model.save(tmp)
+        for old in list_checkpoints(self.folder)[:-self.keep_buffers]:
+            buffer_path(old).unlink(missing_ok=True)
+        return path
+
+
+class ResumableEval(EvalCallback):
+    """``EvalCallback`` writing ``RUN/eval/evaluations.npz`` and ``RUN/best_model.zip``
+    atomically, continuing the evaluations (and the best score) already in the folder."""
+
+    def __init__(self, eval_env, run: Path, **kwargs):
+        self.run = Path(run)
+        self.final_log = self.run / "eval" / "evaluations.npz"
+        super().__init__(eval_env, log_path=str(self.run / "eval"), best_model_save_path=None,
+                         callback_on_new_best=_SaveBest(self.run / "best_model.zip"), verbose=0, **kwargs)
+
+    def _init_callback(self) -> None:
+        super()._init_callback()
+        if self.final_log.exists():
+            with np.load(self.final_log) as data:
+                self.evaluations_timesteps = data["timesteps"].tolist()
+                self.evaluations_results = data["results"].tolist()
+                self.evaluations_length = data["ep_lengths"].tolist()
+                if "successes" in data:
+                    self.evaluations_successes = data["successes"].tolist()
+            if self.evaluations_results:
+                self.best_mean_reward = float(np.max(np.mean(self.evaluations_results, axis=1)))
+        self._tmp_log = self.final_log.with_name(".evaluations.tmp")
+        self.log_path = str(self._tmp_log)             # np.savez adds .npz
+
+    def _on_step(self) -> bool:
+        go_on = super()._on_step()
+        written = self._tmp_log.with_suffix(".tmp.npz")
+        if written.exists():
+            with open(written, "rb+") as f:
+                os.fsync(f.fileno())
+            os.replace(written, self.final_log)
+        return go_on
+
+
+class _SaveBest(BaseCallback):
+    def __init__(self, path: Path):
+        super().__init__()
+        self.path = path
+
+    def _on_step(self) -> bool:
+        with atomic_path(self.path, suffix=".zip") as tmp:
+            self.model.save(tmp)
+        return True
+
+
+class WallClockLimit(BaseCallback):
+    """Stop training after ``minutes`` of wall time (from the start of ``learn``)."""
+
+    def __init__(self, minutes: float):
+        super().__init__()
+        self.minutes = minutes
+
+    def _on_training_start(self):
+        self.t0 = time.perf_counter()
+
+    def _on_step(self) -> bool:
+        return (time.perf_counter() - self.t0) < 60.0 * self.minutes
+
+
+class AppendingCSV(CSVOutputFormat):
+    """SB3's CSV log that continues an existing file: its header's keys are kept, new rows
+    go at the end (SB3's own writer truncates the file when it opens it)."""
+
+    def __init__(self, filename: str | Path):
+        path = Path(filename)
+        path.touch()
+        self.file = open(path, "r+")
+        header = self.file.readline().rstrip("\n")
+        self.keys = header.split(",") if header else []
+        self.file.seek(0, os.SEEK_END)
+        self.separator = ","
+        self.quotechar = '"'
+
+
+class StderrTable(KVWriter):
+    """SB3's console table on stderr, at most once every ``every`` steps (0: never)."""
+
+    def __init__(self, every: int):
+        self.every, self.last = every, None
+        self.human = HumanOutputFormat(sys.stderr)
+
+    def write(self, key_values, key_excluded, step: int = 0) -> None:
+        if self.every > 0 and (self.last is None or step - self.last >= self.every):
+            self.last = step
+            self.human.write(key_values, key_excluded, step)
+
+    def close(self) -> None:
+        pass

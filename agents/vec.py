@@ -1,0 +1,115 @@
+"""``SubprocVecEnv`` that says why a worker died and never hangs on ``close``.
+
+SB3's worker lets an exception end its process; the parent then sees a bare ``EOFError('')``
+on the pipe, and a later ``close()`` waits forever for the workers that are still alive.
+Here each worker writes its traceback to a file before it dies; the parent turns the broken
+pipe into a ``RuntimeError`` carrying that traceback's last line, and ``close()`` waits a
+bounded time before it terminates what is left.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import functools
+import tempfile
+import traceback
+from pathlib import Path
+
+from stable_baselines3.common.vec_env import SubprocVecEnv
+
+__all__ = ["ReportingSubprocVecEnv"]
+
+_BROKEN = (EOFError, BrokenPipeError, ConnectionResetError)
+
+
+class _Reporting:
+    """Picklable env factory whose env writes any exception of make/reset/step to a file."""
+
+    def __init__(self, env_fn, error_file: str):
+        self.env_fn, self.error_file = env_fn, error_file
+
+    def _record(self):
+        Path(self.error_file).write_text(traceback.format_exc())
+
+    def __call__(self):
+        try:
+            env = self.env_fn()
+        except BaseException:
+            self._record()
+            raise
+        for name in ("reset", "step"):
+            method = getattr(env, name)
+            setattr(env, name, self._guard(method))
+        return env
+
+    def _guard(self, method):
+        @functools.wraps(method)
+        def guarded(*args, **kwargs):
+            try:
+                return method(*args, **kwargs)
+            except BaseException:
+                self._record()
+                raise
+        return guarded
+
+
+def _reporting(method):
+    @functools.wraps(method)
+    def wrapper(self, *args, **kwargs):
+        try:
+            return method(self, *args, **kwargs)
+        except _BROKEN:
+            self.waiting = False
+            raise RuntimeError(self.worker_error()) from None
+    return wrapper
+
+
+class ReportingSubprocVecEnv(SubprocVecEnv):
+    """Drop-in ``SubprocVecEnv`` (same arguments); see the module docstring."""
+
+    def __init__(self, env_fns, start_method: str | None = None, close_timeout: float = 10.0):
+        self._errors = tempfile.TemporaryDirectory(prefix="arm6r_workers_")
+        self._error_files = [str(Path(self._errors.name) / f"worker{i}.txt") for i in range(len(env_fns))]
+        self.close_timeout = close_timeout
+        wrapped = [_Reporting(fn, path) for fn, path in zip(env_fns, self._error_files)]
+        try:
+            super().__init__(wrapped, start_method=start_method)
+        except _BROKEN:
+            message = self.worker_error()
+            self.closed, self.waiting = False, False
+            self.close()
+            raise RuntimeError(message) from None
+
+    def worker_error(self) -> str:
+        """One line: which worker failed and its exception (the last line of its traceback)."""
+        for i, path in enumerate(self._error_files):
+            p = Path(path)
+            if p.exists():
+                lines = [line for line in p.read_text().splitlines() if line.strip()]
+                return f"env worker {i} failed: {lines[-1] if lines else 'unknown error'}"
+        return "an env worker process died without a Python exception (killed, or out of memory)"
+
+    step_wait = _reporting(SubprocVecEnv.step_wait)
+    reset = _reporting(SubprocVecEnv.reset)
+    get_attr = _reporting(SubprocVecEnv.get_attr)
+    set_attr = _reporting(SubprocVecEnv.set_attr)
+    env_method = _reporting(SubprocVecEnv.env_method)
+
+    def close(self) -> None:
+        if getattr(self, "closed", True):
+            return
+        for remote in getattr(self, "remotes", ()):
+            with contextlib.suppress(*_BROKEN, OSError):
+                if self.waiting and remote.poll(self.close_timeout):
+                    remote.recv()
+            with contextlib.suppress(*_BROKEN, OSError):
+                remote.send(("close", None))
+        for process in getattr(self, "processes", ()):
+            process.join(self.close_timeout)
+            if process.is_alive():
+                process.terminate()
+                process.join(1.0)
+        for remote in getattr(self, "remotes", ()):
+            remote.close()
+        self.closed, self.waiting = True, False
+        self._errors.cleanup()
