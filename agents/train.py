@@ -258,8 +258,11 @@ def _load_checkpoint(cls, run: Path, env, args: TrainArgs):
                 if not args.allow_empty_buffer:
                     raise FileNotFoundError(f"--resume: {buffer} is missing, so the replay buffer would "
                                             "start empty; pass --allow-empty-buffer to go on anyway")
-                print(f"arm6r train: warning: resuming {path.name} with an empty replay buffer",
-                      file=sys.stderr)
+                # refill for learning_starts steps before updates resume (HER cannot sample
+                # an empty buffer, and updates on a handful of transitions overfit them)
+                model.learning_starts = model.num_timesteps + model.learning_starts
+                print(f"arm6r train: warning: resuming {path.name} with an empty replay buffer; "
+                      f"updates wait until step {model.learning_starts}", file=sys.stderr)
             else:
                 try:
                     model.load_replay_buffer(buffer)

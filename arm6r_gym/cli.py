@@ -19,6 +19,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
     sections = ["kinematics", "env", "accuracy"] if args.only == "all" else [args.only]
     for section in sections:
+        if section == "soak":
+            print(bench.soak(progress=not args.quick))
         if section == "accuracy":
             print(bench.accuracy_report())
         if section == "kinematics":
@@ -149,8 +151,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("bench", help="print the benchmark tables (ratios against same-run references)",
                        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    p.add_argument("--only", choices=["all", "kinematics", "env", "accuracy"], default="kinematics",
-                   help="which table to print")
+    p.add_argument("--only", choices=["all", "kinematics", "env", "accuracy", "soak"], default="kinematics",
+                   help="which table to print (soak: long random-action runs, RSS and non-finite counts; "
+                        "not part of all)")
     p.add_argument("--n", type=int, default=100_000, help="batch size for the batched IK/FK figures")
     p.add_argument("--quick", action="store_true", help="shorter environment runs (noisier figures)")
     p.set_defaults(func=cmd_bench)

@@ -289,6 +289,9 @@ def ik_batch(T: np.ndarray, lengths, limits, q_ref: np.ndarray | None = None) ->
     # strided views of an (N, 4, 4) array.
     C = np.ascontiguousarray(T[:, :3, :].transpose(2, 1, 0))       # (4 columns, 3 rows, N)
     n, o, a, p = (C[j].T for j in range(4))                          # (N, 3) views
+    far = np.abs(p).max(axis=1) > _FAR
+    if far.any():                       # out of reach: the scalar path says so below, no overflow
+        p = np.where(far[:, None], 0.0, p)
     w = p - L5 * a
     rho = np.hypot(w[:, 0], w[:, 1])
     phi = np.where(rho < _AXIS_EPS, q1_ref, np.arctan2(w[:, 1], w[:, 0]))
@@ -352,9 +355,9 @@ def ik_batch(T: np.ndarray, lengths, limits, q_ref: np.ndarray | None = None) ->
     Q = Q.reshape(N, 8, 6)
     reachable = np.broadcast_to(reach[..., None], (N, 2, 2, 2)).reshape(N, 8).copy()
     valid = within.reshape(N, 8)
-    # Rows at or near the wrist singularity, or far away, take the scalar path (its family
+    # Rows at or near the wrist singularity, on the base axis or far away, take the scalar path (its family
     # search, module docstring): the two stay equal by construction. They are rare.
-    special = (np.hypot(ar, az) < _NEAR_WRIST).any(axis=1) | (np.abs(p).max(axis=1) > _FAR)
+    special = (np.hypot(ar, az) < _NEAR_WRIST).any(axis=1) | far | (rho < _NEAR_WRIST)
     for i in np.flatnonzero(special):
         Qi, bi, _ = ik(T[i], lengths, limits, None if q_ref is None else q_ref[i])
         valid[i] = False
@@ -362,6 +365,20 @@ def ik_batch(T: np.ndarray, lengths, limits, q_ref: np.ndarray | None = None) ->
         reachable[i, bi] = True
         Q[i, bi] = Qi
     return IKResult(q=Q, reachable=reachable, valid=valid)
+
+
+def _check_pose_rows(rows: list[list[float]]) -> None:
+    """:func:`_check_poses` for one pose as nested lists (the scalar path)."""
+    (nx, ox, ax, _), (ny, oy, ay, _), (nz, oz, az, _) = rows[:3]
+    if not all(math.isfinite(v) for row in rows for v in row):
+        raise ValueError("pose contains NaN or infinite entries")
+    if max(abs(nx * nx + ny * ny + nz * nz - 1.0), abs(ox * ox + oy * oy + oz * oz - 1.0),
+           abs(nx * ox + ny * oy + nz * oz), abs(ny * oz - nz * oy - ax),
+           abs(nz * ox - nx * oz - ay), abs(nx * oy - ny * ox - az)) > 1e-6:
+        raise ValueError("pose rotation is not a proper rotation matrix "
+                         "(columns must be orthonormal with z = x × y)")
+    if rows[3] != [0.0, 0.0, 0.0, 1.0]:
+        raise ValueError(f"pose bottom row must be [0, 0, 0, 1], got {rows[3]}")
 
 
 def _wrap_scalar(v: float) -> float:
@@ -386,46 +403,32 @@ def ik(T: np.ndarray, lengths, limits, q_ref=None) -> tuple[np.ndarray, np.ndarr
     L1, L2, L3, L4, L5 = lengths
     rows = T.tolist()
     (nx, ox, ax, px), (ny, oy, ay, py), (nz, oz, az, pz) = rows[:3]
-    if not all(math.isfinite(v) for row in rows for v in row):
-        raise ValueError("pose contains NaN or infinite entries")
-    if max(abs(nx * nx + ny * ny + nz * nz - 1.0), abs(ox * ox + oy * oy + oz * oz - 1.0),
-           abs(nx * ox + ny * oy + nz * oz), abs(ny * oz - nz * oy - ax),
-           abs(nz * ox - nx * oz - ay), abs(nx * oy - ny * ox - az)) > 1e-6:
-        raise ValueError("pose rotation is not a proper rotation matrix "
-                         "(columns must be orthonormal with z = x × y)")
-    if rows[3] != [0.0, 0.0, 0.0, 1.0]:
-        raise ValueError(f"pose bottom row must be [0, 0, 0, 1], got {rows[3]}")
+    _check_pose_rows(rows)
     lim = limits.tolist() if isinstance(limits, np.ndarray) else limits
     if math.hypot(px, py, pz) > _FAR:
         return np.zeros((0, 6)), np.zeros(0, dtype=int), "out_of_reach"
     wx, wy, wz = px - L5 * ax, py - L5 * ay, pz - L5 * az
     rho = math.hypot(wx, wy)
-    axis = rho < _AXIS_EPS
-    phi = (0.0 if q_ref is None else float(q_ref[0])) if axis else math.atan2(wy, wx)
+    phis = _shoulder_angles(wx, wy, ax, ay, rho, None if q_ref is None else float(q_ref[0]))
     h = wz - L1
     pref = None if q_ref is None else float(q_ref[1]) + float(q_ref[2]) + float(q_ref[3])
     sols: list[list[float]] = []
     branches: list[int] = []
     any_reach = False
-    for s in (0, 1):
-        q1 = phi + s * math.pi
-        c1, s1 = math.cos(q1), math.sin(q1)
-        rs = (wx * c1 + wy * s1) if axis else (rho if s == 0 else -rho)
-        ar = ax * c1 + ay * s1
-        terms = (ar, az, ax * s1 - ay * c1, nx * c1 + ny * s1, nz, ox * c1 + oy * s1, oz)
-        wrist = math.hypot(ar, az)
-        if wrist < _WRIST_EPS:
-            found, reach = [], False
-        else:
-            found, reach = _regular_solutions(q1, rs, h, terms, lengths, lim, math.atan2(az, ar))
-        if not found and wrist < _NEAR_WRIST:
-            found = _singular_solutions(q1, rs, h, terms, lengths, lim, wrist, pref)
-            reach |= bool(found)
-        any_reach |= reach
-        for f_e, q in found:
-            if not any(max(abs(u - v) for u, v in zip(q, prev)) < 1e-9 for prev in sols):
-                sols.append(q)
-                branches.append(4 * s + f_e)
+    for phi in phis:
+        if sols:
+            break
+        for s in (0, 1):
+            q1 = phi + s * math.pi
+            c1, s1 = math.cos(q1), math.sin(q1)
+            rs = wx * c1 + wy * s1
+            terms = (ax * c1 + ay * s1, az, ax * s1 - ay * c1, nx * c1 + ny * s1, nz, ox * c1 + oy * s1, oz)
+            found, reach = _shoulder_solutions(q1, rs, h, terms, lengths, lim, pref)
+            any_reach |= reach
+            for f_e, q in found:
+                if not any(max(abs(u - v) for u, v in zip(q, prev)) < 1e-9 for prev in sols):
+                    sols.append(q)
+                    branches.append(4 * s + f_e)
     reason = None
     if not sols:
         if any_reach:
@@ -435,6 +438,47 @@ def ik(T: np.ndarray, lengths, limits, q_ref=None) -> tuple[np.ndarray, np.ndarr
         else:
             reason = "out_of_reach"
     return np.array(sols, dtype=float).reshape(-1, 6), np.array(branches, dtype=int), reason
+
+
+def _shoulder_angles(wx, wy, ax, ay, rho, q1_ref) -> list[float]:
+    """Candidate values of q1 (each with its + π twin), tried in order until one gives a
+    solution.
+
+    Away from the base axis: ``atan2(w_y, w_x)``. On it (``rho < 1e-12``) q1 is free: the
+    reference's (else 0), then the one that also aligns joint 5 with the approach axis
+    (``z1 ∥ a``), the only one left when the elbow is stretched too. Near it the wrist point
+    fixes q1 only to ~1e-16 / rho, so those two follow ``atan2`` where they lie within
+    ``FAMILY_TOL / rho`` of it (they reproduce the pose to FAMILY_TOL)."""
+    free = [0.0 if q1_ref is None else q1_ref]
+    if math.hypot(ax, ay) > _AXIS_EPS:
+        free.append(math.atan2(ax, -ay))
+    if rho < _AXIS_EPS:
+        return free
+    phi = math.atan2(wy, wx)
+    phis = [phi]
+    if rho < _NEAR_WRIST:
+        window = FAMILY_TOL / rho
+        for cand in free:
+            for base in (phi, phi + math.pi):
+                d = _wrap_scalar(cand - base)
+                if abs(d) <= window:
+                    phis.append(base + d)
+    return phis
+
+
+def _shoulder_solutions(q1, rs, h, terms, lengths, lim, pref):
+    """The in-limit solutions [(2·wrist + elbow, q), ...] of one shoulder branch and whether
+    the planar sub-problem had any: the formulas, or the singular family where they fail."""
+    ar, az = terms[0], terms[1]
+    wrist = math.hypot(ar, az)
+    if wrist < _WRIST_EPS:
+        found, reach = [], False
+    else:
+        found, reach = _regular_solutions(q1, rs, h, terms, lengths, lim, math.atan2(az, ar))
+    if not found and wrist < _NEAR_WRIST:
+        found = _singular_solutions(q1, rs, h, terms, lengths, lim, wrist, pref)
+        reach |= bool(found)
+    return found, reach
 
 
 def _regular_solutions(q1, rs, h, terms, lengths, lim, q234_0):
@@ -551,16 +595,26 @@ def _family(q1, rs, h, wrist_terms, lengths, lim, centre, window, target, n_grid
     A grid finds the in-limit values; bisection then moves the chosen one towards the
     target up to the edge of the in-limit set (to 1e-12 rad)."""
     lim = np.asarray(lim, dtype=float)
-    # tighter than LIMIT_TOL: the member is chosen on the limit, so clipping moves no joint
-    lo, hi = lim[:, 0] - 1e-12, lim[:, 1] + 1e-12
+    grid = np.concatenate([centre + np.linspace(-window, window, n_grid), [target],
+                           _snapped(rs, h, lengths, lim, centre, window)])
+    # A tolerance far tighter than LIMIT_TOL first: the member is chosen on the edge of the
+    # in-limit set, where clipping by LIMIT_TOL would move the hand by up to 1e-9 × reach.
+    # LIMIT_TOL only where nothing else is in limits (a stretched elbow fixes q3 only to ~1e-8).
+    for tol in (1e-12, LIMIT_TOL):
+        found = _family_members(q1, rs, h, wrist_terms, lengths, lim, grid, target, tol)
+        if found:
+            return found
+    return []
+
+
+def _family_members(q1, rs, h, wrist_terms, lengths, lim, grid, target, tol):
+    lo, hi = lim[:, 0] - tol, lim[:, 1] + tol
 
     def valid(q234):
         Q, reach = _family_joints(q1, rs, h, wrist_terms, lengths, np.atleast_1d(q234))
         ok = np.all((Q >= lo) & (Q <= hi), axis=-1) & reach[:, None]
         return Q, ok
 
-    grid = np.concatenate([centre + np.linspace(-window, window, n_grid), [target],
-                           _snapped(rs, h, lengths, lim, centre, window)])
     Q, ok = valid(grid)
     found = []
     for e in (0, 1):

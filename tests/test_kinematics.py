@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from arm6r_gym import Arm6R, UnreachablePose
@@ -227,24 +227,30 @@ def test_bad_poses_raise(arm):
         arm.ik_closest(np.eye(4), [0, 0, 0])
 
 
-# Strictly inside the limits: a joint exactly on its limit *and* a near-singular wrist
-# (q5 ~ 1e-9) makes q234 ill-conditioned, so rounding can push the limit joint 1e-8 rad out.
-angles = st.floats(-0.999, 0.999, allow_nan=False)
+# Joints anywhere within their limits, the limits themselves included, and the corners where
+# singularities meet: q3 at or near 0 (stretched elbow) and q5 at or near 0 (aligned wrist).
+unit = st.floats(-1.0, 1.0, allow_nan=False)
+near_zero = st.sampled_from([0.0, 1e-12, -1e-12, 1e-9, -1e-9, 1e-7, -1e-7, 1e-5])
 
 
-@settings(max_examples=300, deadline=None)
-@given(st.lists(angles, min_size=6, max_size=6))
-def test_property_every_solution_reproduces_the_pose(u):
+@settings(max_examples=400, deadline=None)
+@given(st.lists(unit, min_size=6, max_size=6), near_zero, near_zero, st.integers(0, 3))
+def test_property_every_solution_reproduces_the_pose(u, d3, d5, corner):
     arm = Arm6R.default()
     q = arm.limits[:, 0] + (np.asarray(u) + 1) / 2 * (arm.limits[:, 1] - arm.limits[:, 0])
-    # The double corner, stretched elbow *and* nearly aligned wrist (both within 1e-6 of
-    # singular), is left out: there q234 is fixed only to ~1e-8 rad by the pose, which moves
-    # the wrist point past the exact reach boundary. Each singularity alone is tested.
-    assume(not (abs(math.sin(q[2])) < 1e-6 and abs(math.sin(q[4])) < 1e-6))
+    if corner & 1:
+        q[2] = d3
+    if corner & 2:
+        q[4] = d5
     T = arm.fk(q)
-    Q = arm.ik(T, q_ref=q)  # the reference settles the free joint in singular cases
-    assert len(Q) >= 1
-    np.testing.assert_allclose(arm.fk(Q), np.broadcast_to(T, Q.shape[:1] + (4, 4)), atol=1e-9)
+    for ref in (q, np.zeros(6)):
+        Q = arm.ik(T, q_ref=ref)
+        assert len(Q) >= 1, "an in-limit joint vector's pose has an in-limit solution"
+        assert arm.within_limits(Q).all()
+        err = np.abs(arm.fk(Q) - T).max(axis=(1, 2))
+        assert err.min() <= 1e-9
+        assert err.max() <= 2e-9                 # LIMIT_TOL clipping of joints on a limit included
+    Q = arm.ik(T, q_ref=q)
     # The joints come back where the pose determines them well. Near a stretched elbow
     # (q3 ~ 0) or an aligned wrist (q5 ~ 0) they are fixed only to about
     # sqrt(eps) / distance-from-singularity: hypothesis finds those corners at once.
