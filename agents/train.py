@@ -241,6 +241,8 @@ def _load_checkpoint(cls, run: Path, env, args: TrainArgs):
     with a warning on stderr. Refuses where none exists or a needed buffer is missing."""
     from arm6r_gym.agents.callbacks import buffer_path, list_checkpoints
 
+    for leftover in (run / "checkpoints").glob(".*.tmp*"):      # temporary files of a killed write
+        leftover.unlink()
     checkpoints = list_checkpoints(run / "checkpoints")
     if not checkpoints:
         raise FileNotFoundError(f"--resume: no checkpoint in {run / 'checkpoints'} (nothing to resume; "

@@ -105,6 +105,13 @@ class Arm6RBallGraspEnv(gym.Env):
     * ``timing_info`` (False): add ``planning_time`` to ``info``. It is wall-clock time, so
       it is off by default: with it, infos are no longer bit-for-bit reproducible.
 
+    Every argument is checked at make time (``ValueError``/``TypeError`` naming it):
+    ``control_period`` in (0, 1] s and a whole number of physics steps, ``physics_hz`` in
+    [10, 10000], ``render_width``/``render_height`` integers in [1, 4096], ``n_points`` in
+    [1, 100], ``ik_penalty`` >= 0, flags True/False. ``reset(options=...)`` takes None or an
+    empty dict. The env owns a live PyBullet world: ``copy.deepcopy`` and ``pickle`` raise
+    ``TypeError`` (pass a constructor, as ``SubprocVecEnv`` and ``gymnasium.make_vec`` take).
+
     ## Info
 
     ``is_success``, ``sim_time`` (simulated seconds of the step), ``ik_failed``,
