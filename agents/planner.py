@@ -14,36 +14,56 @@ from __future__ import annotations
 
 import numpy as np
 from arm6r_gym.envs.actions import EEDelta, JointDelta, ViaPoint, ViaSequence
-from arm6r_gym.envs.robot import Robot
+from arm6r_gym.envs.observation import SLICES
+from arm6r_gym.envs.robot import top_down_pose
 
 from arm6r_gym.kinematics import UnreachablePose
 from arm6r_gym.robot import Arm6R
 
-__all__ = ["PlannerPolicy"]
+__all__ = ["PRE_GRASP_HEIGHT", "PlannerPolicy", "reference_via_points"]
 
 PRE_GRASP_HEIGHT = 0.08      # m above the ball centre
-# observation layout (see Arm6RBallGraspEnv): slices into the 31-vector
-_HAND, _OPENING, _BALL, _REL = slice(12, 15), 21, slice(22, 25), slice(28, 31)
+_HAND, _BALL, _REL = SLICES["hand"], SLICES["ball"], SLICES["ball_from_hand"]
+_OPENING = SLICES["opening"].start
+
+
+def reference_via_points(hand, ball, n_points: int = 3) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The source's ball-grasp path from the hand to the ball (SPEC §5), as K top-down
+    via-points: via-point 1 halfway over at the higher of the two heights, via-point 2 the
+    pre-grasp ``PRE_GRASP_HEIGHT`` above the ball, then the ball (K = 3; K = 2 drops the
+    pre-grasp, K = 1 is the ball alone). Returns positions (K, 3) m, yaws (K,) rad and segment
+    durations (K,) s (1 s each). One definition for the planner policy, ``compare-planners``,
+    the demo and the GUI."""
+    hand, ball = np.asarray(hand, dtype=float), np.asarray(ball, dtype=float)
+    pre = ball + np.array([0.0, 0.0, PRE_GRASP_HEIGHT])
+    if n_points == 1:
+        pts = [ball]
+    else:
+        mid = 0.5 * (hand + pre)
+        mid[2] = max(hand[2], pre[2])
+        pts = ([mid] + [pre] * (n_points - 2) + [ball])[:n_points]
+    return np.array(pts), np.zeros(n_points), np.ones(n_points)
 
 
 def _unwrap(env):
-    """(action mode, arm) of a gym env, a wrapped one, or a VecEnv."""
+    """(action mode, arm, ball radius) of a gym env, a wrapped one, or a VecEnv."""
     if hasattr(env, "get_attr"):                       # SB3 VecEnv
-        return env.get_attr("action_mode", [0])[0], env.get_attr("arm", [0])[0]
+        task = env.get_attr("task", [0])[0]
+        return env.get_attr("action_mode", [0])[0], env.get_attr("arm", [0])[0], task.ball_radius
     base = env.unwrapped
-    return base.action_mode, base.arm
+    return base.action_mode, base.arm, base.task.ball_radius
 
 
 class PlannerPolicy:
     """Scripted reference policy for any arm6r-gym env; SB3's ``predict`` signature."""
 
-    def __init__(self, env=None, *, action_mode=None, arm: Arm6R | None = None):
+    def __init__(self, env=None, *, action_mode=None, arm: Arm6R | None = None, ball_radius: float = 0.025):
         """From an env (gym, wrapped or VecEnv), or from an action mode and an arm directly."""
         if env is not None:
-            action_mode, arm = _unwrap(env)
+            action_mode, arm, ball_radius = _unwrap(env)
         if action_mode is None or arm is None:
             raise ValueError("PlannerPolicy needs an env, or both action_mode= and arm=")
-        self.mode, self.arm = action_mode, arm
+        self.mode, self.arm, self.ball_radius = action_mode, arm, ball_radius
 
     # ------------------------------------------------------------------ SB3 API
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
@@ -58,7 +78,7 @@ class PlannerPolicy:
     def _phase(self, o: np.ndarray) -> str:
         rel = o[_REL]
         opening = o[_OPENING]
-        ball_d = 2 * 0.025
+        ball_d = 2 * self.ball_radius
         if opening < ball_d + 0.008 and np.linalg.norm(rel) < 0.02:
             return "lift"                                  # the ball is between the closed fingers
         if np.linalg.norm(rel) < 0.006:
@@ -116,17 +136,7 @@ class PlannerPolicy:
 
     def _via_sequence(self, o) -> np.ndarray:
         mode: ViaSequence = self.mode
-        hand, ball = o[_HAND], o[_BALL]
-        pre = ball + np.array([0.0, 0.0, PRE_GRASP_HEIGHT])
-        K = mode.n_points
-        if K == 1:
-            pts = [ball]
-        else:
-            # via-point 1: halfway over, at the home height; via-point 2 (if K >= 3): pre-grasp
-            mid = 0.5 * (hand + pre)
-            mid[2] = max(hand[2], pre[2])
-            pts = ([mid] + [pre] * (K - 2) + [ball])[:K]
-        return mode.encode(pts, np.zeros(K), np.ones(K))
+        return mode.encode(*reference_via_points(o[_HAND], o[_BALL], mode.n_points))
 
     def _joint_delta(self, o, target, close, mode: JointDelta) -> np.ndarray:
         q, hand = o[:6], o[_HAND]
@@ -135,7 +145,7 @@ class PlannerPolicy:
             step[:] = 0.0
         dq = np.zeros(6)
         try:
-            q_t = self.arm.ik_closest(Robot.top_down_pose(hand + step, 0.0), q)
+            q_t = self.arm.ik_closest(top_down_pose(hand + step, 0.0), q)
             dq = np.clip((q_t - q) / mode.max_step, -1, 1)
         except UnreachablePose:
             pass

@@ -76,7 +76,8 @@ def cmd_plot(args: argparse.Namespace) -> int:
         print(f"wrote {plot_learning_curves(args.runs, args.out)}")
         return 0
     sc = scenario_from_yaml(args.via) if args.via else scenario_from_seed(args.seed)
-    print(f"wrote {plot_trajectory(sc, args.out, joint=args.joint, dt=args.dt)}")
+    methods = ("cubic", "quintic", "spline") if args.spline else ("cubic", "quintic")
+    print(f"wrote {plot_trajectory(sc, args.out, joint=args.joint, dt=args.dt, methods=methods)}")
     return 0
 
 
@@ -122,8 +123,8 @@ def _check_out(path: str, suffixes: tuple[str, ...], force: bool) -> None:
 
 def _add_common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--env", default="Arm6RBallGraspViaPoint-v0", help="environment id")
-    p.add_argument("--interpolation", choices=["cubic", "quintic"], default="quintic",
-                   help="joint trajectory polynomial")
+    p.add_argument("--interpolation", choices=["cubic", "quintic", "spline"], default="quintic",
+                   help="joint trajectory: the source's cubic or quintic, or the C² spline")
     p.add_argument("--seed", type=int, default=0, help="random seed")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
@@ -204,10 +205,12 @@ def build_parser() -> argparse.ArgumentParser:
                         "ball-grasp scenario for --seed")
     p.add_argument("--seed", type=int, default=0, help="ball of the ball-grasp scenario")
     p.add_argument("--dt", type=float, default=0.05, help="sampling period, s (the source's 50 ms)")
+    p.add_argument("--spline", action="store_true", help="add a third column: the C² cubic spline")
     p.add_argument("--force", action="store_true", help="overwrite an existing file")
     p.set_defaults(func=cmd_plot)
 
-    p = sub.add_parser("compare-planners", help="cubic vs quintic executed in PyBullet", formatter_class=fmt)
+    p = sub.add_parser("compare-planners", help="cubic vs quintic vs spline executed in PyBullet and in the env",
+                       formatter_class=fmt)
     p.add_argument("--n", type=int, default=100, help="number of random ball-grasp scenarios")
     p.add_argument("--seed", type=int, default=0, help="seed of the first scenario")
     p.add_argument("--json", default=None, metavar="PATH", help="write the results as JSON")
@@ -217,7 +220,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("demo", help="headless GIF/MP4 of the reference ball grasp", formatter_class=fmt)
     p.add_argument("--out", required=True, help="GIF or MP4 file to write")
-    p.add_argument("--interpolation", choices=["cubic", "quintic"], default="quintic", help="polynomial")
+    p.add_argument("--interpolation", choices=["cubic", "quintic", "spline"], default="quintic",
+                   help="joint trajectory")
     p.add_argument("--seed", type=int, default=0, help="ball position seed")
     p.add_argument("--force", action="store_true", help="overwrite an existing file")
     p.set_defaults(func=cmd_demo)

@@ -29,7 +29,7 @@ def make_demo(out: str | Path, interpolation: str = "quintic", seed: int = 0, wi
     env = make_env("Arm6RBallGraspViaSequence-v0", interpolation=interpolation)
     base = env.unwrapped
     sim = base.sim
-    sc = scenario_from_seed(seed, {"interpolation": interpolation})
+    sc = scenario_from_seed(seed, base.arm)
     traj = plan(sc.q_via, sc.times, method=interpolation, dt=0.01)
     path = base.arm.fk(traj.q)[:, :3, 3]
     vias = base.arm.fk(sc.q_via)[:, :3, 3]

@@ -3,7 +3,7 @@
 Its four parts: (1) forward kinematics, six joint sliders the arm follows live; (2) inverse
 kinematics, X Y Z roll pitch yaw sliders, the arm takes the SPEC §3 solution, a "branch"
 slider cycles through the valid ones, on-screen text says when a pose is unreachable and
-why; (3) the ball grasp, a cubic/quintic switch and a "go" button that runs start →
+why; (3) the ball grasp, a cubic/quintic/spline switch and a "go" button that runs start →
 via-point 1 → via-point 2 → ball → grasp → lift with the planned path drawn; (4) settings,
 the robot config file and the control period, from the command line.
 
@@ -44,7 +44,7 @@ def sliders(arm: Arm6R, home_pose: np.ndarray) -> list[Slider]:
             Slider("roll (deg)", -180, 180, np.degrees(roll)), Slider("pitch (deg)", -90, 90, np.degrees(pitch)),
             Slider("yaw (deg)", -180, 180, np.degrees(yaw)),
             Slider("IK branch: 0 = least joint change, k = k-th valid", 0, 8, 0),
-            Slider("interpolation: 0 cubic, 1 quintic", 0, 1, 1)]
+            Slider("interpolation: 0 cubic, 1 quintic, 2 spline", 0, 2, 1)]
     return out
 
 
@@ -69,7 +69,8 @@ class GuiController:
         self.last_go = 0.0
         self.path_ids: list[int] = []
         self.status = ""
-        self.robot.reset(self.q, self.ball)
+        self.robot.reset(self.q)
+        self.sim.place_ball(self.ball)
 
     def home_pose(self) -> np.ndarray:
         return self.arm.xyzrpy(self.arm.fk(self.home))
@@ -88,9 +89,9 @@ class GuiController:
             go = p.get("go", 0.0)
             if go != self.last_go:
                 self.last_go = go
-                self.status = self.grasp("quintic" if round(p.get("quintic", 1)) else "cubic")
+                self.status = self.grasp(("cubic", "quintic", "spline")[int(np.clip(round(p.get("quintic", 1)), 0, 2))])
             elif not self.status.startswith("ball grasp"):
-                self.status = "ball grasp: choose cubic or quintic, press go"
+                self.status = "ball grasp: choose cubic, quintic or spline, press go"
         return self.status
 
     def _drive_to(self, q: np.ndarray, duration: float = 0.05) -> None:
@@ -123,24 +124,25 @@ class GuiController:
 
     def grasp(self, interpolation: str) -> str:
         """Part 3: start → via-point 1 → via-point 2 → ball, grasp, lift, path drawn."""
-        from arm6r_gym.agents.planner import PlannerPolicy
-        from arm6r_gym.envs.core import observe
-        from arm6r_gym.trajectory import plan
+        from arm6r_gym.agents.planner import reference_via_points
+        from arm6r_gym.kinematics import UnreachablePose
 
         self.robot.interpolation = interpolation
         self.ball = self.spawn.sample(self.rng, self.sim.ball_radius)
-        self.robot.reset(self.home, self.ball)
+        self.robot.reset(self.home)
+        self.sim.place_ball(self.ball)
         goal = self.ball + np.array([0.0, 0.0, self.sequence.lift_height])
-        obs = observe(self.robot, goal)
-        action, _ = PlannerPolicy(action_mode=self.sequence, arm=self.arm).predict(obs)
-        poses, durations = self.sequence.decode(action, self.robot)
-        Q, _ = self.robot.solve(poses, self.home)
-        traj = plan(np.vstack([self.home, Q]), np.concatenate([[0.0], np.cumsum(durations)]),
-                    method=interpolation, dt=0.02)
+        hand = self.arm.fk(self.home)[:3, 3]
+        action = self.sequence.encode(*reference_via_points(hand, self.ball, self.sequence.n_points))
+        poses, durations = self.sequence.decode(action)
+        try:
+            motion = self.robot.plan_through(poses, list(durations), q_start=self.home)
+        except UnreachablePose as err:
+            return f"ball grasp: unreachable ({err.reason})"
         if self.sim.gui:
             for i in self.path_ids:
                 self.sim.client.removeUserDebugItem(i)
-            self.path_ids = self.sim.draw_path(self.arm.fk(traj.q)[:, :3, 3])
+            self.path_ids = self.sim.draw_path(self.arm.fk(motion.trajectory.q)[:, :3, 3])
         info = self.sequence.apply(action, self.robot)
         self.q = self.robot.joints()[0]
         ball = self.sim.ball_state()[0]

@@ -41,13 +41,16 @@ Singular cases and the defined choice made in each:
   reference: to the direction from the shoulder to the wrist point, ``atan2(w_z − L1, w·r)``),
   found on a grid plus the members that put joint 2 or 3 exactly on a limit or stretch the
   elbow, refined by bisection up to the edge of the in-limit set;
-* near that singularity (``|a|`` in the arm plane below 1e-6) the pose fixes ``q234`` only to
+* near that singularity (``|a|`` in the arm plane below 1e-4) the pose fixes ``q234`` only to
   about 1e-16 / that size, enough to push a joint on its limit (or a stretched elbow) out.
   Where the formula's solution is out of limits, the members of the family within
   ``FAMILY_TOL / size`` of it (they reproduce the pose to ``FAMILY_TOL`` = 1e-10) are searched
   by the same rule;
 * stretched or folded elbow (``|cos q3|`` within 1e-9 of 1): ``cos q3`` is clipped to ±1, the
-  two elbow branches coincide and :func:`ik` returns the solution once.
+  two elbow branches coincide and :func:`ik` returns the solution once. Near it (within 1e-6)
+  the pose fixes q3 only to about ``sqrt(1e-16 / (1 − |cos q3|))``; where the formula's q2 or
+  q4 then lands just outside a limit, the q3 closest to the formula's among those whose elbow
+  reaches the wrist to ``FAMILY_TOL`` is taken.
 
 Angles are wrapped into ``[−π, π)``; a solution whose joints lie outside the limits by no
 more than :data:`LIMIT_TOL` is clipped onto the limit, one beyond that is invalid.
@@ -87,7 +90,9 @@ _WRIST_EPS = 1e-10
 #: Hand positions farther than this from the base (m) are out of reach without arithmetic.
 _FAR = 1e6
 #: Below this |a projected on the arm plane| the wrist counts as near-singular (see ik).
-_NEAR_WRIST = 1e-6
+_NEAR_WRIST = 1e-4
+#: Below this 1 − |cos q3| the elbow counts as near-stretched (or folded), see _elbow_band.
+_ELBOW_BAND = 1e-6
 #: Pose error (rad, ~m) allowed when a near-singular q234 moves within its family.
 FAMILY_TOL = 1e-10
 _TWO_PI = 2.0 * np.pi
@@ -355,9 +360,11 @@ def ik_batch(T: np.ndarray, lengths, limits, q_ref: np.ndarray | None = None) ->
     Q = Q.reshape(N, 8, 6)
     reachable = np.broadcast_to(reach[..., None], (N, 2, 2, 2)).reshape(N, 8).copy()
     valid = within.reshape(N, 8)
-    # Rows at or near the wrist singularity, on the base axis or far away, take the scalar path (its family
-    # search, module docstring): the two stay equal by construction. They are rare.
-    special = (np.hypot(ar, az) < _NEAR_WRIST).any(axis=1) | far | (rho < _NEAR_WRIST)
+    # Rows at or near the wrist singularity, the base axis or a stretched elbow, or far away,
+    # take the scalar path (its family searches, module docstring): the two stay equal by
+    # construction. They are rare.
+    special = ((np.hypot(ar, az) < _NEAR_WRIST).any(axis=1) | far | (rho < _NEAR_WRIST)
+               | (reach & (np.abs(D) > 1.0 - _ELBOW_BAND)).any(axis=(1, 2)))
     for i in np.flatnonzero(special):
         Qi, bi, _ = ik(T[i], lengths, limits, None if q_ref is None else q_ref[i])
         valid[i] = False
@@ -508,7 +515,31 @@ def _regular_solutions(q1, rs, h, terms, lengths, lim, q234_0):
             q = [_wrap_scalar(v) for v in (q1, q2, q3, q234 - q2 - q3, q5, q6)]
             if all(lo - LIMIT_TOL <= v <= hi + LIMIT_TOL for v, (lo, hi) in zip(q, lim)):
                 found.append((2 * f + e, [min(hi, max(lo, v)) for v, (lo, hi) in zip(q, lim)]))
+            elif abs(D) > 1.0 - _ELBOW_BAND:
+                q = _elbow_band(q, base, D, 1.0 if e == 0 else -1.0, q234, math.hypot(x, z), lengths, lim)
+                if q is not None:
+                    found.append((2 * f + e, q))
     return found, any_reach
+
+
+def _elbow_band(q, base, D, sign, q234, reach, lengths, lim):
+    """Near a stretched (or folded) elbow the pose fixes q3 only to about sqrt(1e-16 / (1 − |D|)),
+    and the q2 and q4 that follow it can land just outside a limit. Every q3 whose elbow
+    reaches the wrist's joint-4 origin to FAMILY_TOL m reproduces the pose to that: search
+    them for the in-limit one closest to the formula's (None if there is none)."""
+    L1, L2, L3, L4, L5 = lengths
+    # |cos q3 − D| · L2 · L3 / reach is the reach error; keep it within FAMILY_TOL
+    width = FAMILY_TOL * max(reach, 1e-12) / (L2 * L3)
+    c_lo, c_hi = max(-1.0, D - width), min(1.0, D + width)
+    candidates = sorted({math.acos(c) for c in np.linspace(c_lo, c_hi, 201)} | {math.acos(D)},
+                        key=lambda a: abs(a - math.acos(D)))
+    for a3 in candidates:
+        q3 = sign * a3
+        q2 = _wrap_scalar(base - math.atan2(L3 * math.sin(q3), L2 + L3 * math.cos(q3)))
+        cand = [q[0], q2, _wrap_scalar(q3), _wrap_scalar(q234 - q2 - q3), q[4], q[5]]
+        if all(lo - LIMIT_TOL <= v <= hi + LIMIT_TOL for v, (lo, hi) in zip(cand, lim)):
+            return [min(hi, max(lo, v)) for v, (lo, hi) in zip(cand, lim)]
+    return None
 
 
 def _singular_solutions(q1, rs, h, terms, lengths, lim, wrist, pref):

@@ -17,6 +17,12 @@ Boundary values at the via-points (``via_rule``):
   ``a_i = (ā_{i−1} + ā_i) / 2``;
 * ``"rest"``: zero velocity and acceleration at every via-point (rest-to-rest segments).
 
+``method="spline"`` (beyond the source): the C²-continuous cubic spline through all the
+via-points with rest at both ends (SciPy's ``CubicSpline`` with clamped ends). Its
+acceleration is continuous at the via-points, like the quintic's, without the quintic's jerk
+peaks between them; it sets its own interior velocities (``via_rule`` "source" is the only
+one that applies with more than two via-points). With two via-points it is the cubic.
+
 Example: a single rest-to-rest quintic is the minimum-jerk profile
 ``q0 + (q1 − q0)(10 s³ − 15 s⁴ + 6 s⁵)``, ``s = t / T``:
 
@@ -43,7 +49,7 @@ __all__ = [
     "via_point_boundary_values",
 ]
 
-METHODS = ("cubic", "quintic")
+METHODS = ("cubic", "quintic", "spline")
 #: Shortest segment plan() accepts, s: below it the coefficients (∝ 1/T⁵) lose the end
 #: points to rounding (a 1e-8 s segment misses its end by 0.03 rad).
 MIN_SEGMENT = 1e-3
@@ -101,6 +107,20 @@ def via_point_boundary_values(q_via: np.ndarray, times: np.ndarray, via_rule: st
     seg_acc = (v[1:] - v[:-1]) / T                                # average acceleration
     a[1:-1] = 0.5 * (seg_acc[:-1] + seg_acc[1:])
     return v, a
+
+
+def _spline_coefficients(q_via: np.ndarray, times: np.ndarray, via_rule: str) -> np.ndarray:
+    """(K-1, n, 6) coefficients of the C²-continuous cubic spline through every via-point with
+    zero velocity at both ends (SciPy's ``CubicSpline``, ``bc_type="clamped"``)."""
+    from scipy.interpolate import CubicSpline
+
+    if via_rule == "rest" and len(times) > 2:
+        raise ValueError("method='spline' chooses its own velocities at interior via-points; "
+                         "via_rule='rest' applies only to cubic and quintic")
+    spline = CubicSpline(times, q_via, axis=0, bc_type="clamped")
+    coeffs = np.zeros(q_via[:-1].shape + (6,))
+    coeffs[..., :4] = spline.c[::-1].transpose(1, 2, 0)              # (4, K-1, n), highest power first
+    return coeffs
 
 
 def _head(values: np.ndarray, n: int = 8) -> str:
@@ -234,15 +254,18 @@ def plan(q_via, times, method: str = "quintic", dt: float = 0.05,
     """Plan a joint trajectory through via-points (SPEC §4).
 
     q_via: (K, n) joint positions (rad), K >= 2 (a (K,) array is one joint); times: (K,)
-    strictly increasing arrival times, s; method: "cubic" or "quintic"; dt: sampling period,
-    s (the source's 50 ms); via_rule: "source" or "rest" (module docstring).
+    strictly increasing arrival times, s; method: "cubic", "quintic" or "spline"; dt: sampling period,
+    s (the source's 50 ms); via_rule: "source" or "rest" (module docstring); "spline" is
+    the C² cubic spline through all points (module docstring).
     Returns a :class:`Trajectory`. Raises ValueError for mismatched shapes, times not
     strictly increasing, NaN or infinity.
     """
     q_via, times = _validate(q_via, times, method, dt, via_rule)
     v, a = via_point_boundary_values(q_via, times, via_rule)
     T = (times[1:] - times[:-1])[:, None]
-    if method == "cubic":
+    if method == "spline":
+        coeffs = _spline_coefficients(q_via, times, via_rule)
+    elif method == "cubic":
         coeffs = np.zeros(q_via[:-1].shape + (6,))
         coeffs[..., :4] = cubic_coefficients(q_via[:-1], q_via[1:], v[:-1], v[1:], T)
     else:

@@ -7,14 +7,16 @@ already clipped to [-1, 1] by the environment.
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 
 import numpy as np
-from arm6r_gym.envs.robot import MoveResult, Robot
+from arm6r_gym.envs.robot import Motion, Robot, top_down_pose
 from gymnasium import spaces
 
 from arm6r_gym.kinematics import UnreachablePose, pose_from_xyzrpy
+from arm6r_gym.trajectory import plan
 
 __all__ = ["ACTION_MODES", "ActionMode", "EEDelta", "JointDelta", "ViaPoint", "ViaSequence", "Workspace"]
 
@@ -38,18 +40,35 @@ class Workspace:
         return np.clip(p, self.low, self.high)
 
 
-def _move_info(res: MoveResult) -> dict:
-    return {
-        "ik_failed": res.ik_failed,
-        "ik_reason": res.ik_reason,
-        "ik_branch": res.branches[-1] if res.branches else -1,
-        "planning_time": res.planning_time,
-        "sim_time": res.sim_time,
-        "peak_joint_velocity": res.peak_velocity,
-        "peak_joint_acceleration": res.peak_acceleration,
-        "peak_joint_jerk": res.peak_jerk,
-        "tracking_error": res.tracking_error,
-    }
+def _positive(**values) -> None:
+    """Each value a finite positive number (at most 60, seconds or metres or radians)."""
+    for name, value in values.items():
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+            raise TypeError(f"{name} must be a number, got {type(value).__name__} {value!r}")
+        if not (math.isfinite(value) and 0 < value <= 60):
+            raise ValueError(f"{name} must be a positive number up to 60, got {value!r}")
+
+
+def _failed(err: UnreachablePose, planning_time: float = 0.0) -> dict:
+    return {"ik_failed": True, "ik_reason": err.reason, "ik_branch": -1, "planning_time": planning_time,
+            "sim_time": 0.0, "peak_joint_velocity": 0.0, "peak_joint_acceleration": 0.0,
+            "peak_joint_jerk": 0.0, "tracking_error": 0.0}
+
+
+def _plan(robot: Robot, poses, durations, via_rule: str):
+    """(Motion, None) or (None, info of the failure): IK + planning, nothing moves."""
+    t0 = time.perf_counter()
+    try:
+        return robot.plan_through(poses, durations, via_rule=via_rule), None
+    except UnreachablePose as err:
+        return None, _failed(err, time.perf_counter() - t0)
+
+
+def _executed(robot: Robot, motion: Motion, settle: float) -> dict:
+    stats = robot.execute(motion, settle=settle)
+    return {"ik_failed": False, "ik_reason": "", "ik_branch": motion.branches[-1],
+            "planning_time": motion.planning_time, "sim_time": stats.sim_time,
+            **motion.peaks(), "tracking_error": stats.rms_tracking_error}
 
 
 class ActionMode:
@@ -85,8 +104,11 @@ class ViaPoint(ActionMode):
             raise ValueError(f"frame must be 'world' or 'hand', got {frame!r}")
         if orientation not in ("top_down", "full"):
             raise ValueError(f"orientation must be 'top_down' or 'full', got {orientation!r}")
-        if not duration > 0:
-            raise ValueError(f"duration must be positive, got {duration!r}")
+        if not isinstance(variable_duration, (bool, np.bool_)):
+            raise TypeError(f"variable_duration must be True or False, got {variable_duration!r}")
+        _positive(duration=duration, max_delta=max_delta, gripper_time=gripper_time)
+        if not (isinstance(settle, (int, float)) and 0 <= settle < 60):
+            raise ValueError(f"settle must be in [0, 60) s, got {settle!r}")
         self.frame, self.orientation = frame, orientation
         self.variable_duration = variable_duration
         self.duration, self.max_delta = duration, max_delta
@@ -124,13 +146,14 @@ class ViaPoint(ActionMode):
 
     def apply(self, action, robot):
         T, close, duration = self.decode(action, robot.hand_pose())
-        res = robot.move_through([T], [duration], via_rule="rest", settle=self.settle)
-        info = _move_info(res)
-        if not res.ik_failed:
-            was_closed = robot.sim.gripper_target < 1e-6
-            robot.set_gripper(close)
-            if close != was_closed:
-                info["sim_time"] += robot.hold(self.gripper_time)
+        motion, failure = _plan(robot, [T], [duration], via_rule="rest")
+        if failure:
+            return failure
+        info = _executed(robot, motion, self.settle)
+        was_closed = robot.gripper_closed
+        robot.set_gripper(close)
+        if close != was_closed:
+            info["sim_time"] += robot.hold(self.gripper_time)
         return info
 
 
@@ -146,22 +169,28 @@ class ViaSequence(ActionMode):
 | 4k+0 … 4k+2 | position of via-point k | the workspace box (as ViaPoint, `frame="world"`) |
 | 4k+3 | yaw of via-point k (hand pointing down) | ±π rad |
 | 4K+k | duration of segment k (arrival time of via-point k minus the previous one) | 0.5-1.5 s |
-| then | the gripper closes (0.4 s), the hand lifts `lift_height` (1 s), the episode ends | |"""
+| then | the gripper closes (0.4 s), the hand lifts `lift_height` (1 s), the episode ends | |
+
+If any via-point or the lift pose has no IK solution, nothing moves (`ik_failed`)."""
 
     def __init__(self, n_points: int = 3, workspace: Workspace | None = None,
                  lift_height: float = 0.10, gripper_time: float = 0.4, lift_time: float = 1.0):
-        if n_points < 1:
-            raise ValueError(f"n_points must be >= 1, got {n_points!r}")
+        if isinstance(n_points, bool) or not isinstance(n_points, (int, np.integer)):
+            raise TypeError(f"n_points must be an integer, got {type(n_points).__name__} {n_points!r}")
+        if not 1 <= n_points <= 100:
+            raise ValueError(f"n_points must be in [1, 100], got {n_points!r}")
+        _positive(lift_height=lift_height, gripper_time=gripper_time, lift_time=lift_time)
         self.n_points = n_points
         self.workspace = workspace or Workspace()
         self.lift_height, self.gripper_time, self.lift_time = lift_height, gripper_time, lift_time
         self.space = spaces.Box(-1.0, 1.0, shape=(5 * n_points,), dtype=np.float32)
 
-    def decode(self, action, robot: Robot):
+    def decode(self, action, robot: Robot | None = None):
+        """(K top-down hand poses, K segment durations s) from an action."""
         a = np.asarray(action, dtype=float)
         K = self.n_points
         pts = a[: 4 * K].reshape(K, 4)
-        poses = [robot.top_down_pose(self.workspace.to_world(p[:3]), np.pi * p[3]) for p in pts]
+        poses = [top_down_pose(self.workspace.to_world(p[:3]), np.pi * p[3]) for p in pts]
         durations = 1.0 + 0.5 * a[4 * K: 5 * K]
         return poses, durations
 
@@ -173,24 +202,46 @@ class ViaSequence(ActionMode):
         return np.clip(a, -1, 1).astype(np.float32)
 
     def apply(self, action, robot):
-        poses, durations = self.decode(action, robot)
-        robot.set_gripper(False)
-        res = robot.move_through(poses, list(durations), via_rule="source", settle=0.1)
-        info = _move_info(res)
-        if res.ik_failed:
-            return info
-        robot.set_gripper(True)
-        info["sim_time"] += robot.hold(self.gripper_time)
+        poses, durations = self.decode(action)
         lift = poses[-1].copy()
         lift[2, 3] += self.lift_height
-        res2 = robot.move_through([lift], [self.lift_time], via_rule="rest", settle=0.3)
-        info["sim_time"] += res2.sim_time
-        info["ik_failed"] = res2.ik_failed
-        info["ik_reason"] = res2.ik_reason
-        info["planning_time"] += res2.planning_time
+        motion, failure = _plan(robot, poses, list(durations), via_rule="source")
+        if failure:
+            return failure
+        # the lift is planned from the grasp's joints before anything moves: an unreachable
+        # lift fails the decision without a half-executed grasp
+        lift_motion, failure = _plan_from(robot, [lift], [self.lift_time], motion.q_via[-1])
+        if failure:
+            failure["planning_time"] += motion.planning_time
+            return failure
+        robot.set_gripper(False)
+        info = _executed(robot, motion, settle=0.1)
+        robot.set_gripper(True)
+        info["sim_time"] += robot.hold(self.gripper_time)
+        lifted = _executed(robot, _replan_from_here(robot, lift_motion), settle=0.3)
+        info["sim_time"] += lifted["sim_time"]
+        info["planning_time"] += lift_motion.planning_time
+        info["tracking_error"] = max(info["tracking_error"], lifted["tracking_error"])
         for key in ("peak_joint_velocity", "peak_joint_acceleration", "peak_joint_jerk"):
-            info[key] = max(info[key], getattr(res2, key.replace("joint_", "")))
+            info[key] = max(info[key], lifted[key])
         return info
+
+
+def _plan_from(robot: Robot, poses, durations, q_start):
+    t0 = time.perf_counter()
+    try:
+        return robot.plan_through(poses, durations, via_rule="rest", q_start=q_start), None
+    except UnreachablePose as err:
+        return None, _failed(err, time.perf_counter() - t0)
+
+
+def _replan_from_here(robot: Robot, motion: Motion) -> Motion:
+    """The same joint goal, planned from where the joints are now (the grasp leaves them a
+    little off the plan's end): same branch, same duration, no new IK."""
+    q_now = robot.joints()[0]
+    tr = motion.trajectory
+    traj = plan(np.vstack([q_now, motion.q_via[-1]]), tr.times, method=tr.method, via_rule=tr.via_rule, dt=tr.dt)
+    return Motion(np.vstack([q_now, motion.q_via[-1]]), motion.branches, traj, motion.planning_time)
 
 
 class EEDelta(ActionMode):
@@ -210,6 +261,7 @@ jump to another branch) counts as an IK failure (`ik_reason="joint_jump"`): the 
 
     def __init__(self, max_step: float = 0.02, max_yaw_step: float = 0.1,
                  workspace: Workspace | None = None, max_joint_step: float = 0.3):
+        _positive(max_step=max_step, max_yaw_step=max_yaw_step, max_joint_step=max_joint_step)
         self.max_step, self.max_yaw_step = max_step, max_yaw_step
         self.max_joint_step = max_joint_step
         self.workspace = workspace or Workspace()
@@ -223,7 +275,7 @@ jump to another branch) counts as an IK failure (`ik_reason="joint_jump"`): the 
         t0 = time.perf_counter()
         info = {"ik_failed": False, "ik_reason": "", "ik_branch": -1}
         try:
-            q, branch = robot.arm.ik_closest(robot.top_down_pose(target, yaw), robot.q_cmd,
+            q, branch = robot.arm.ik_closest(top_down_pose(target, yaw), robot.q_cmd,
                                              return_branch=True)
             if np.abs(q - robot.q_cmd).max() > self.max_joint_step:
                 raise UnreachablePose("joint_jump", "the nearest solution is on another branch")
@@ -248,6 +300,7 @@ class JointDelta(ActionMode):
 | 6 | gripper | > 0 close, ≤ 0 open |"""
 
     def __init__(self, max_step: float = 0.05):
+        _positive(max_step=max_step)
         self.max_step = max_step
         self.space = spaces.Box(-1.0, 1.0, shape=(7,), dtype=np.float32)
 

@@ -7,8 +7,9 @@ from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
-from arm6r_gym.envs.actions import ACTION_MODES, EEDelta, JointDelta, ViaPoint, ViaSequence, Workspace
-from arm6r_gym.envs.robot import Robot
+from arm6r_gym.envs import observation
+from arm6r_gym.envs.actions import ACTION_MODES
+from arm6r_gym.envs.robot import Robot, top_down_pose
 from arm6r_gym.envs.task import BallGraspTask, SpawnRegion
 from gymnasium import spaces
 
@@ -20,13 +21,10 @@ __all__ = ["Arm6RBallGraspEnv", "HOME_HAND_POSITION", "observe"]
 
 #: Where the hand waits, pointing down, at the start of every episode (m).
 HOME_HAND_POSITION = (0.48, 0.0, 0.22)
+#: Simulated seconds the arm settles at home when the env is made (the start of every episode).
+SETTLE_TIME = 1.5
 
-_OBS_LAYOUT = (
-    ("joint angles q1..q6, rad", 6), ("joint velocities, rad/s", 6), ("hand position, m", 3),
-    ("hand x axis (closing direction normal)", 3), ("hand approach axis z", 3),
-    ("gripper opening, m", 1), ("ball position, m", 3), ("ball velocity, m/s", 3),
-    ("ball minus hand position, m", 3),
-)
+_BALL_FROM_HAND = observation.SLICES["ball_from_hand"]
 
 
 class Arm6RBallGraspEnv(gym.Env):
@@ -130,11 +128,12 @@ class Arm6RBallGraspEnv(gym.Env):
 
     def __init__(self, action_mode: str = "ViaPoint", reward_type: str = "sparse",
                  interpolation: str = "quintic", render_mode: str | None = None,
-                 frame: str = "world", orientation: str = "top_down",
-                 variable_duration: bool = False, n_points: int = 3,
+                 frame: str | None = None, orientation: str | None = None,
+                 variable_duration: bool | None = None, n_points: int | None = None,
+                 action_mode_kwargs: dict | None = None,
                  robot_config: str | Path | None = None, control_period: float = 0.05,
-                 physics_hz: float = 240.0, ik_penalty: float = 0.1,
-                 terminate_on_success: bool = True, render_width: int = 480,
+                 physics_hz: float = 240.0, setpoint_period: float | None = None, servo_ramp: bool = True,
+                 ik_penalty: float = 0.1, terminate_on_success: bool = True, render_width: int = 480,
                  render_height: int = 360, timing_info: bool = False):
         if action_mode not in ACTION_MODES:
             raise ValueError(f"action_mode must be one of {sorted(ACTION_MODES)}, got {action_mode!r}")
@@ -142,42 +141,39 @@ class Arm6RBallGraspEnv(gym.Env):
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, "
                              f"got {render_mode!r}")
         _check_make_kwargs(control_period=control_period, physics_hz=physics_hz, ik_penalty=ik_penalty,
-                           render_width=render_width, render_height=render_height, n_points=n_points,
-                           flags={"variable_duration": variable_duration,
-                                  "terminate_on_success": terminate_on_success, "timing_info": timing_info})
+                           render_width=render_width, render_height=render_height,
+                           setpoint_period=setpoint_period,
+                           flags={"terminate_on_success": terminate_on_success, "timing_info": timing_info,
+                                  "servo_ramp": servo_ramp})
+        mode_kwargs = _mode_kwargs(action_mode, action_mode_kwargs, frame=frame, orientation=orientation,
+                                   variable_duration=variable_duration, n_points=n_points)
         self.arm = Arm6R.from_yaml(robot_config) if robot_config else Arm6R.default()
-        workspace = Workspace()
-        if action_mode == "ViaPoint":
-            self.action_mode = ViaPoint(frame=frame, orientation=orientation,
-                                        variable_duration=variable_duration, workspace=workspace)
-        elif action_mode == "ViaSequence":
-            self.action_mode = ViaSequence(n_points=n_points, workspace=workspace)
-        elif action_mode == "EEDelta":
-            self.action_mode = EEDelta(workspace=workspace)
-        else:
-            self.action_mode = JointDelta()
+        self.action_mode = ACTION_MODES[action_mode](**mode_kwargs)
         self.render_mode = render_mode
         self.render_size = (int(render_width), int(render_height))
         self.terminate_on_success = terminate_on_success
         self.timing_info = timing_info
         self.sim = Simulator(self.arm, gui=render_mode == "human", physics_hz=physics_hz,
-                             control_period=control_period)
+                             control_period=control_period, setpoint_period=setpoint_period,
+                             servo_ramp=servo_ramp)
         self.robot = Robot(self.arm, self.sim, interpolation=interpolation)
-        self.task = BallGraspTask(reward_type=reward_type,
-                                  ik_penalty=ik_penalty, ball_radius=self.sim.ball_radius,
+        self.task = BallGraspTask(reward_type=reward_type, sim=self.sim, ik_penalty=ik_penalty,
                                   spawn=SpawnRegion())
-        self.q_home = self.arm.ik_closest(self.robot.top_down_pose(HOME_HAND_POSITION, 0.0), np.zeros(6))
+        self.q_home = self.arm.ik_closest(top_down_pose(HOME_HAND_POSITION, 0.0), np.zeros(6))
         self.action_space = self.action_mode.space
         box = spaces.Box(-10.0, 10.0, shape=(3,), dtype=np.float32)
-        # joint stops sit a little past ±π/±90°, unit axes may round past 1: loose bounds
-        high = np.concatenate([np.full(6, np.pi + 0.1), np.full(6, 100.0), np.full(3, 10.0), np.full(6, 1.01),
-                               [1.0], np.full(3, 10.0), np.full(3, 100.0), np.full(3, 20.0)])
+        high = observation.bounds()
         self.observation_space = spaces.Dict({
-            "observation": spaces.Box(-high.astype(np.float32), high.astype(np.float32), dtype=np.float32),
+            "observation": spaces.Box(-high, high, dtype=np.float32),
             "achieved_goal": box,
             "desired_goal": box,
         })
-        self._initial_state = self.sim.save_state()
+        # The start state: the arm at home, settled under its motors (the integral loop has
+        # taken up gravity), so an episode's first motion starts without a torque jump.
+        self.robot.reset(self.q_home)
+        self.sim.place_ball(self.task.spawn.sample(np.random.default_rng(0), self.task.ball_radius))
+        self.robot.hold(SETTLE_TIME)
+        self._initial_state = self.sim.snapshot()
         self._closed = False
 
     # ------------------------------------------------------------------ gym API
@@ -187,15 +183,18 @@ class Arm6RBallGraspEnv(gym.Env):
         if options:
             raise ValueError(f"unknown reset options {sorted(map(str, options))}; this env takes none")
         super().reset(seed=seed)
-        self.sim.restore_state(self._initial_state)
-        ball = self.task.reset(self.np_random)
-        self.robot.reset(self.q_home, ball)
+        self.sim.restore(self._initial_state)
+        self.robot.q_cmd = self.q_home.copy()
+        self.task.reset(self.np_random)
         obs = self._get_obs()
         return obs, {"is_success": False, "sim_time": 0.0}
 
     def step(self, action):
         action = self._check_action(action)
+        meter = self.robot.torque_meter()
+        meter.reset()
         info = self.action_mode.apply(action, self.robot)          # act and simulate
+        info.update(meter.read())                                  # what the motors did
         obs = self._get_obs()                                      # observe
         reward, terminated, info = self._judge(obs, info)          # judge
         return obs, reward, terminated, False, info
@@ -237,12 +236,12 @@ class Arm6RBallGraspEnv(gym.Env):
         return np.clip(a, -1.0, 1.0)
 
     def _get_obs(self) -> dict:
-        return observe(self.robot, self.task.goal)
+        return observe(self.robot, self.task)
 
     def _judge(self, obs: dict, info: dict):
         ball, goal = obs["achieved_goal"].tolist(), obs["desired_goal"].tolist()
-        info["hand_ball_distance"] = math.hypot(*obs["observation"][-3:].tolist())
-        info["ball_held"] = bool(self.sim.ball_touches_fingers())
+        info["hand_ball_distance"] = math.hypot(*obs["observation"][_BALL_FROM_HAND].tolist())
+        info["ball_held"] = self.task.ball_held()
         info["ik_branch_name"] = BRANCH_NAMES[info["ik_branch"]] if info.get("ik_branch", -1) >= 0 else ""
         success = self.task.step_success(ball, goal)
         info["is_success"] = success
@@ -261,8 +260,8 @@ _NO_COPY = ("an Arm6RBallGraspEnv owns a live PyBullet world and cannot be copie
 MAX_RENDER_SIDE = 4096
 
 
-def _check_make_kwargs(*, control_period, physics_hz, ik_penalty, render_width, render_height, n_points,
-                       flags) -> None:
+def _check_make_kwargs(*, control_period, physics_hz, ik_penalty, render_width, render_height,
+                       setpoint_period, flags) -> None:
     """Every numeric ``gym.make`` argument checked before anything is built; the error names it."""
     def real(name, value):
         if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
@@ -285,25 +284,51 @@ def _check_make_kwargs(*, control_period, physics_hz, ik_penalty, render_width, 
         raise ValueError(f"ik_penalty must be >= 0, got {ik_penalty!r}")
     integer("render_width", render_width, 1, MAX_RENDER_SIDE)
     integer("render_height", render_height, 1, MAX_RENDER_SIDE)
-    integer("n_points", n_points, 1, 100)
+    if setpoint_period is not None and not 0 < real("setpoint_period", setpoint_period) <= control_period:
+        raise ValueError(f"setpoint_period must be in (0, control_period] s or None, got {setpoint_period!r}")
     for name, value in flags.items():
         if not isinstance(value, (bool, np.bool_)):
             raise TypeError(f"{name} must be True or False, got {type(value).__name__} {value!r}")
 
 
-def observe(robot: Robot, goal: np.ndarray) -> dict:
-    """The Dict observation of the env for a robot's world and a goal (m)."""
+def observe(robot: Robot, task: BallGraspTask) -> dict:
+    """The Dict observation of the env: the robot's readings and the task's ball and goal, laid
+    out by the table in :mod:`arm6r_gym.envs.observation`."""
     q, qd = robot.joints()
     T = robot.hand_pose()
-    ball, ball_v = robot.sim.ball_state()
-    obs = np.concatenate([q, qd, T[:3, 3], T[:3, 0], T[:3, 2], [robot.gripper_opening()],
-                          ball, ball_v, ball - T[:3, 3]]).astype(np.float32)
+    ball, ball_v = task.ball_state()
+    obs = observation.assemble({
+        "joints": q, "joint_velocities": qd, "hand": T[:3, 3], "hand_x": T[:3, 0], "hand_z": T[:3, 2],
+        "opening": robot.gripper_opening(), "ball": ball, "ball_velocity": ball_v,
+        "ball_from_hand": ball - T[:3, 3]})
     return {"observation": obs, "achieved_goal": ball.astype(np.float32),
-            "desired_goal": np.asarray(goal, dtype=np.float32)}
+            "desired_goal": np.asarray(task.goal, dtype=np.float32)}
+
+
+def _mode_kwargs(action_mode: str, explicit: dict | None, **shortcuts) -> dict:
+    """The action mode's constructor arguments: ``action_mode_kwargs`` plus the shortcuts
+    (frame, orientation, variable_duration, n_points) that were given. The mode's class
+    decides what it accepts: an option it does not have is a TypeError naming it."""
+    if explicit is not None and not isinstance(explicit, dict):
+        raise TypeError(f"action_mode_kwargs must be a dict, got {type(explicit).__name__}")
+    kwargs = dict(explicit or {})
+    for name, value in shortcuts.items():
+        if value is not None:
+            if name in kwargs:
+                raise TypeError(f"{name} given both directly and in action_mode_kwargs")
+            kwargs[name] = value
+    import inspect
+
+    params = inspect.signature(ACTION_MODES[action_mode].__init__).parameters
+    for name in kwargs:
+        if name not in params or name == "self":
+            known = ", ".join(p for p in params if p != "self") or "none"
+            raise TypeError(f"action mode {action_mode} has no option {name!r} (options: {known})")
+    return kwargs
 
 
 def _fill_docstring():
-    rows = "\n    ".join(f"{i}. {name} ({n})" for i, (name, n) in enumerate(_OBS_LAYOUT, 1))
+    rows = "\n    ".join(observation.markdown_table().splitlines())
     tables = {m: "\n    ".join(ACTION_MODES[m].TABLE.splitlines()) for m in ACTION_MODES}
     Arm6RBallGraspEnv.__doc__ = Arm6RBallGraspEnv.__doc__.format(obs=rows, **tables)
 

@@ -1,4 +1,6 @@
-"""The ball-grasp task: where the ball spawns, the goal above it, reward and success.
+"""The ball-grasp task: it owns the ball (places it in ``reset``, reads it for the
+observation), the goal above it, reward and success (panda-gym's ``tasks/pick_and_place``
+is the model).
 
 The task knows the ball and the goal, never the robot: what it needs of the hand (its
 distance to the ball, whether the fingers hold it) arrives in ``info``, so the reward stays a
@@ -64,7 +66,7 @@ class BallGraspTask:
     * both subtract ``ik_penalty`` when ``info["ik_failed"]``.
     """
 
-    def __init__(self, reward_type: str = "sparse",
+    def __init__(self, reward_type: str = "sparse", sim=None,
                  ball_radius: float = 0.025, lift_height: float = 0.10,
                  distance_threshold: float = 0.03, ik_penalty: float = 0.1,
                  hand_weight: float = 0.5, hold_weight: float = 0.25, spawn: SpawnRegion | None = None):
@@ -77,7 +79,8 @@ class BallGraspTask:
         if not (np.isfinite(ik_penalty) and ik_penalty >= 0):
             raise ValueError(f"ik_penalty must be >= 0, got {ik_penalty!r}")
         self.reward_type = reward_type
-        self.ball_radius = ball_radius
+        self.sim = sim
+        self.ball_radius = sim.ball_radius if sim is not None else ball_radius
         self.lift_height = lift_height
         self.distance_threshold = distance_threshold
         self.ik_penalty = ik_penalty
@@ -88,10 +91,21 @@ class BallGraspTask:
         self.ball_start = np.zeros(3)
 
     def reset(self, rng: np.random.Generator) -> np.ndarray:
-        """Draw a ball position on the floor and set the goal above it; returns the ball."""
+        """Draw a ball position on the floor, place the ball there at rest (in the simulator,
+        if the task has one) and set the goal above it; returns the ball position."""
         self.ball_start = self.spawn.sample(rng, self.ball_radius)
         self.goal = self.ball_start + np.array([0.0, 0.0, self.lift_height])
+        if self.sim is not None:
+            self.sim.place_ball(self.ball_start)
         return self.ball_start
+
+    def ball_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """The ball's position (3,) m and velocity (3,) m/s, read from the simulator."""
+        return self.sim.ball_state()
+
+    def ball_held(self) -> bool:
+        """Both finger pads touch the ball."""
+        return bool(self.sim.ball_touches_fingers())
 
     def step_success(self, achieved_goal, desired_goal) -> bool:
         """:meth:`is_success` of one transition, in plain floats (the per-step path)."""

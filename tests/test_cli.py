@@ -104,10 +104,14 @@ def test_compare_planners_tiny(tmp_path, capsys):
     text = capsys.readouterr().out
     assert "cubic / quintic" in text and "source's conclusion" in text
     data = json.loads(out.read_text())
-    for setting in data["settings"].values():
-        # independent truth: the quintic's acceleration is continuous, the cubic's is not
-        assert setting["quintic"]["accel_jump"]["mean"] < 1e-9 < setting["cubic"]["accel_jump"]["mean"]
-        assert np.isfinite(setting["cubic"]["work"]["mean"]) and setting["cubic"]["work"]["mean"] > 0
+    for name, setting in data["settings"].items():
+        if "accel_jump" in setting["cubic"]:      # planned paths; the in-env setting has no plan metrics
+            # independent truth: the quintic's and the spline's accelerations are continuous, the cubic's not
+            assert setting["quintic"]["accel_jump"]["mean"] < 1e-9 < setting["cubic"]["accel_jump"]["mean"]
+            assert setting["spline"]["accel_jump"]["mean"] < 1e-9
+        for method in ("cubic", "quintic", "spline"):
+            assert np.isfinite(setting[method]["work"]["mean"]) and setting[method]["work"]["mean"] > 0, name
+    assert data["settings"]["inside Arm6RBallGraspViaSequence-v0 (its defaults)"]["quintic"]["success"]["mean"] == 1
 
 
 def test_demo_gif(tmp_path):

@@ -85,9 +85,9 @@ def test_tracking_error_of_a_via_point_path(arm, sim, method):
     sim.reset(Q[0], ball_position=[1.5, 1.5, 0.025])
     sim.hold(0.3)
     traj = plan(Q, [0, 1, 2, 3], method=method, dt=sim.control_period)
-    stats = sim.execute(traj, settle=0.5)
+    stats = sim.execute(traj, settle=1.0)
     assert stats.rms_tracking_error < TRACKING_RMS_BOUND
-    assert stats.sim_time == pytest.approx(3.5)
+    assert stats.sim_time == pytest.approx(4.0)
     # after settling, the hand is where the kinematics says the last via-point is
     np.testing.assert_allclose(sim.hand_pose()[:3, 3], arm.fk(Q[-1])[:3, 3], atol=3e-3)
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import contextlib
 import functools
+import math
 import os
 import sys
 import tempfile
@@ -22,11 +23,13 @@ from arm6r_gym.robot import Arm6R
 from arm6r_gym.sim.urdf import ARM_JOINTS, FINGER_JOINTS, HAND_LINK, build_urdf
 from arm6r_gym.trajectory import Trajectory
 
-__all__ = ["ExecutionStats", "Simulator"]
+__all__ = ["BALL_RADIUS", "ExecutionStats", "Simulator", "TorqueMeter"]
 
 #: Outer integral loop on the joint setpoints: gain per control period at rest (hold) and
 #: while servoing (low-level modes), and the largest bias it may build, rad.
 HOLD_INTEGRAL_GAIN = 0.8
+#: Radius of the ball, m (the source's ball; a Simulator argument).
+BALL_RADIUS = 0.025
 SERVO_INTEGRAL_GAIN = 0.2
 BIAS_LIMIT = 0.1
 
@@ -36,16 +39,40 @@ class ExecutionStats:
     """What executing a trajectory did, measured in the physics.
 
     sim_time: simulated seconds; rms_tracking_error / max_tracking_error: joint error
-    between the plan and the measured joints at every control period, rad;
-    torques: (S, 6) applied joint torques at every physics step (only with
-    ``record_torques``), N·m; qd: (S, 6) measured joint velocities at those steps, rad/s.
+    between the plan and the measured joints after every setpoint, rad; peak_torque: largest
+    applied joint torque, N·m; peak_torque_step: largest change of an applied joint torque
+    between two physics steps, N·m; work: Σ|τ·q̇|·Δt over joints and physics steps, J;
+    torques / qd: (S, 6) applied torques (N·m) and measured velocities (rad/s) at every
+    physics step (only with ``record_torques``).
     """
 
     sim_time: float = 0.0
     rms_tracking_error: float = 0.0
     max_tracking_error: float = 0.0
+    peak_torque: float = 0.0
+    peak_torque_step: float = 0.0
+    work: float = 0.0
     torques: np.ndarray = field(default_factory=lambda: np.zeros((0, 6)))
     qd: np.ndarray = field(default_factory=lambda: np.zeros((0, 6)))
+
+
+class TorqueMeter:
+    """Running peak torque, peak torque step and work of the arm's motors, read after every
+    physics step by the simulator's one stepping path. ``reset`` starts a new window (the
+    torque of the step before is kept, so a step across the boundary still counts)."""
+
+    __slots__ = ("peak", "peak_step", "work", "last", "records")
+
+    def __init__(self):
+        self.last = None
+        self.records = None
+        self.reset()
+
+    def reset(self) -> None:
+        self.peak = self.peak_step = self.work = 0.0
+
+    def read(self) -> dict:
+        return {"peak_torque": self.peak, "peak_torque_step": self.peak_step, "work": self.work}
 
 
 class Simulator:
@@ -57,16 +84,30 @@ class Simulator:
 
     The joints run PyBullet's PD position motors (``POSITION_CONTROL`` with position and
     velocity setpoints, gains ``kp``/``kd``, torque capped at the arm's ``max_effort``).
+    :meth:`execute` feeds them a trajectory at the servo rate: a setpoint every physics step,
+    or every ``setpoint_period`` s where one asks for a coarser staircase (for comparison).
+    :meth:`servo` takes one target per control period; with ``servo_ramp`` it is fed as a
+    straight-line ramp over the period, a setpoint every physics step.
     """
 
     def __init__(self, arm: Arm6R, gui: bool = False, physics_hz: float = 240.0,
-                 control_period: float = 0.05, ball_radius: float = 0.025,
+                 control_period: float = 0.05, ball_radius: float = BALL_RADIUS,
                  ball_mass: float = 0.05, kp: float = 0.1, kd: float = 1.0,
-                 solver_iterations: int = 50):
+                 solver_iterations: int = 50, setpoint_period: float | None = None,
+                 servo_ramp: bool = True):
         n_sub = control_period * physics_hz
         if abs(n_sub - round(n_sub)) > 1e-9 or round(n_sub) < 1:
             raise ValueError(f"control_period {control_period} s must be a whole number of "
                              f"physics steps at {physics_hz} Hz")
+        n_set = 1.0 if setpoint_period is None else setpoint_period * physics_hz
+        if not math.isfinite(n_set) or abs(n_set - round(n_set)) > 1e-9 or round(n_set) < 1:
+            raise ValueError(f"setpoint_period {setpoint_period} s must be a whole number of "
+                             f"physics steps at {physics_hz} Hz")
+        #: physics steps per trajectory setpoint in :meth:`execute` (1: the servo rate)
+        self.setpoint_substeps = int(round(n_set))
+        self.servo_ramp = servo_ramp
+        self.meter = TorqueMeter()
+        self._period_step = 0
         self.arm = arm
         self.physics_dt = 1.0 / physics_hz
         self.control_period = control_period
@@ -123,6 +164,12 @@ class Simulator:
         self.link_ids = [names[f"link:link{i}"] for i in range(1, 7)]
         for j in self.finger_ids:
             c.changeDynamics(self.robot, j, lateralFriction=1.5, spinningFriction=0.01)
+        # The fixed base and the column (link1) stand on the floor: their contact carries no
+        # load (the base is fixed) but joins the arm to the floor's contact island, so when the
+        # hand's bounding box first overlaps the ball's the island of the resting ball merges
+        # in and the motors' torques jump by ~1 N·m for no physical reason. Filter it out.
+        for link in (-1, self.link_ids[0]):
+            c.setCollisionFilterPair(self.robot, self.floor, link, -1, 0)
         for j in range(-1, c.getNumJoints(self.robot)):
             c.changeDynamics(self.robot, j, linearDamping=0.0, angularDamping=0.0)
         r = self.ball_radius
@@ -165,9 +212,33 @@ class Simulator:
         self._finger_commanded = False                  # always re-send the finger command
         self.set_gripper(opening)
         if ball_position is not None:
-            c.resetBasePositionAndOrientation(self.ball, list(map(float, ball_position)), [0, 0, 0, 1])
-            c.resetBaseVelocity(self.ball, [0, 0, 0], [0, 0, 0])
+            self.place_ball(ball_position)
         self.time = 0.0
+        self.meter.last = None
+        self._period_step = 0
+        self._cache.clear()
+
+    @contextlib.contextmanager
+    def recording(self):
+        """Record the applied torques and measured velocities of every physics step inside the
+        block: yields a dict whose "torques" and "qd" are (S, 6) arrays once the block ends."""
+        out: dict = {}
+        outer, self.meter.records = self.meter.records, []
+        try:
+            yield out
+        finally:
+            records = self.meter.records
+            if outer is not None:
+                outer.extend(records)
+            self.meter.records = outer
+            out["torques"] = np.array([r[0] for r in records]).reshape(-1, 6)
+            out["qd"] = np.array([r[1] for r in records]).reshape(-1, 6)
+
+    def place_ball(self, position) -> None:
+        """Put the ball at ``position`` (m), at rest."""
+        c = self.client
+        c.resetBasePositionAndOrientation(self.ball, list(map(float, position)), [0, 0, 0, 1])
+        c.resetBaseVelocity(self.ball, [0, 0, 0], [0, 0, 0])
         self._cache.clear()
 
     def save_state(self) -> int:
@@ -178,6 +249,24 @@ class Simulator:
         """Return to a snapshot made by :meth:`save_state` (motor targets are not part of it)."""
         self.client.restoreState(stateId=state_id)
         self._cache.clear()
+
+    def snapshot(self) -> tuple:
+        """The physics state and the controller's (setpoints, integral bias, finger target):
+        :meth:`restore` returns to it with the motors already carrying the arm, so the first
+        step after it has no start-up torque jump."""
+        return (self.save_state(), self._q_goal.copy(), self._bias.copy(), self._finger_target)
+
+    def restore(self, snap: tuple) -> None:
+        """Return to a :meth:`snapshot`: physics, setpoints, bias and gripper command; time 0."""
+        state, q_goal, bias, finger = snap
+        self.restore_state(state)
+        self._bias = bias.copy()
+        self.set_joint_targets(q_goal, np.zeros(6))
+        self._finger_commanded = False
+        self.set_gripper(2.0 * finger)
+        self.time = 0.0
+        self.meter.last = None
+        self._period_step = 0
 
     def joint_state(self) -> tuple[np.ndarray, np.ndarray]:
         """Measured arm joints (6,) rad and velocities (6,) rad/s."""
@@ -275,36 +364,96 @@ class Simulator:
                                               maxVelocity=g.speed, positionGain=0.3, velocityGain=1.0)
 
     def step(self, n: int = 1) -> None:
-        """Advance the physics by n steps of 1/physics_hz s (``physics_wall`` accumulates the
-        wall time spent inside ``stepSimulation``, for the overhead benchmark)."""
-        step = self._fast["stepSimulation"]
-        t0 = time.perf_counter()
-        for _ in range(n):
+        """Advance the physics by n steps of 1/physics_hz s, setpoints unchanged."""
+        self._run(n)
+
+    def _run(self, n: int, q_targets=None, qd_targets=None, every: int = 1) -> np.ndarray | None:
+        """The one stepping path: ``n`` physics steps; before step ``k`` with ``k % every ==
+        0`` the motors get setpoint ``k // every`` of ``q_targets``/``qd_targets`` (lists of
+        6-lists, the bias of the integral loop added); after every step the torque meter
+        reads the motors. ``physics_wall`` accumulates the wall time inside
+        ``stepSimulation`` (for the overhead benchmark). Returns the measured joints (n // every,
+        6) at the end of each setpoint's span when targets are given."""
+        fast = self._fast
+        step, states_of, control = fast["stepSimulation"], fast["getJointStates"], fast["setJointMotorControlArray"]
+        robot, joints, meter, dt = self.robot, self.joint_ids, self.meter, self.physics_dt
+        gains = {"positionGains": [self.kp] * 6, "velocityGains": [self.kd] * 6, "forces": list(self.arm.max_effort)}
+        bias = self._bias.tolist()
+        measured = [] if q_targets is not None else None
+        peak, peak_step, work, last = meter.peak, meter.peak_step, meter.work, meter.last
+        records = meter.records
+        stepping = 0.0
+        states = None
+        for k in range(n):
+            if q_targets is not None and k % every == 0:
+                j = k // every
+                control(robot, joints, pybullet.POSITION_CONTROL,
+                        targetPositions=[a + b for a, b in zip(q_targets[j], bias)],
+                        targetVelocities=qd_targets[j], **gains)
+            t0 = time.perf_counter()
             step()
-        self.physics_wall += time.perf_counter() - t0
-        self.time += n * self.physics_dt
+            stepping += time.perf_counter() - t0
+            states = states_of(robot, joints)
+            tau = [s[3] for s in states]
+            for i in range(6):
+                t = tau[i]
+                if t > peak or -t > peak:
+                    peak = abs(t)
+                work += abs(t * states[i][1]) * dt
+                if last is not None:
+                    d = abs(t - last[i])
+                    if d > peak_step:
+                        peak_step = d
+            last = tau
+            if records is not None:
+                records.append((tau, [s[1] for s in states]))
+            if measured is not None and (k + 1) % every == 0:
+                measured.append([s[0] for s in states])
+            if self.on_control_period is not None and (self._period_step + k + 1) % self.substeps == 0:
+                self._cache.clear()
+                self.on_control_period()
+        meter.peak, meter.peak_step, meter.work, meter.last = peak, peak_step, work, last
+        self._period_step = (self._period_step + n) % self.substeps
+        self.physics_wall += stepping
+        self.time += n * dt
         self._cache.clear()
+        if states is not None:
+            self._cache["joints"] = (np.array([s[0] for s in states]), np.array([s[1] for s in states]))
+        return None if measured is None else np.array(measured)
 
     def hold(self, duration: float) -> float:
         """Hold the last position setpoint for ``duration`` s (whole control periods), with the
         integral loop pulling the measured joints onto it; returns the simulated time."""
         periods = max(1, int(round(duration / self.control_period)))
         for _ in range(periods):
-            self.servo(self._q_goal, integral_gain=HOLD_INTEGRAL_GAIN, velocity=np.zeros(6))
+            self.servo(self._q_goal, integral_gain=HOLD_INTEGRAL_GAIN, velocity=np.zeros(6), ramp=False)
         return periods * self.control_period
 
     def servo(self, q: np.ndarray, integral_gain: float = SERVO_INTEGRAL_GAIN,
-              velocity: np.ndarray | None = None) -> float:
+              velocity: np.ndarray | None = None, ramp: bool | None = None) -> float:
         """One control period towards joint setpoint q (rad): the bias integrates the joint
-        error of the previous period, then the physics runs; returns the simulated time."""
+        error of the previous period, then the physics runs; returns the simulated time.
+
+        With ``ramp`` (default: the simulator's ``servo_ramp``) the setpoint moves from the
+        previous one to ``q`` in a straight line over the period, a new setpoint every
+        physics step, at the constant velocity that takes it there; without, it jumps to
+        ``q`` at the start of the period."""
         q_meas, _ = self.joint_state()
         self._bias = np.clip(self._bias + integral_gain * (self._q_goal - q_meas), -BIAS_LIMIT, BIAS_LIMIT)
+        q = np.asarray(q, dtype=float)
         if velocity is None:
-            velocity = (np.asarray(q) - self._q_goal) / self.control_period
-        self.set_joint_targets(q, velocity)
-        self.step(self.substeps)
-        if self.on_control_period is not None:
-            self.on_control_period()
+            velocity = (q - self._q_goal) / self.control_period
+        ramp = self.servo_ramp if ramp is None else ramp
+        n = self.substeps
+        if ramp and n > 1:
+            s = (np.arange(1, n + 1) / n)[:, None]
+            targets = (self._q_goal + s * (q - self._q_goal)).tolist()
+            velocities = [list(map(float, velocity))] * n
+            self._q_goal = q.copy()
+            self._run(n, targets, velocities, every=1)
+        else:
+            self.set_joint_targets(q, velocity)
+            self._run(n)
         return self.control_period
 
     def grip(self, opening: float, duration: float) -> float:
@@ -313,42 +462,32 @@ class Simulator:
         return self.hold(duration)
 
     def execute(self, traj: Trajectory, record_torques: bool = False, settle: float = 0.0) -> ExecutionStats:
-        """Track a joint trajectory with the PD controllers.
+        """Track a joint trajectory with the PD controllers, a setpoint ``(q, q̇)`` sampled from
+        the plan every ``setpoint_period`` (default: every physics step, the servo rate).
 
-        Every control period k the setpoint is the plan at the end of that period,
-        ``(q, qd)(t0 + (k + 1)·T_c)``: the motors aim where the plan will be when the next
-        setpoint arrives (the bias of the integral loop is kept from before). Tracking error
-        is measured against the plan at the same instants. ``settle`` then holds the final
-        setpoint (see :meth:`hold`). The fingers keep their last command.
-        """
-        t0 = traj.times[0]
-        periods = int(np.ceil(traj.duration / self.control_period - 1e-9))
-        t_set = t0 + self.control_period * np.arange(1, periods + 1)
+        Setpoint k is the plan at the end of its span, ``t0 + (k + 1)·T_s``: the motors aim
+        where the plan will be when the next setpoint arrives (the bias of the integral loop
+        is kept from before). Tracking error is measured against the plan at the same
+        instants. ``settle`` then holds the final setpoint (see :meth:`hold`). The fingers
+        keep their last command. The torque meter covers the whole call."""
+        every = self.setpoint_substeps
+        period = every * self.physics_dt
+        n_set = int(np.ceil(traj.duration / period - 1e-9))
+        t_set = traj.times[0] + period * np.arange(1, n_set + 1)
         q_set, qd_set, _ = traj.at(t_set)
-        errors = np.empty((len(t_set), 6))
-        torques, velocities = [], []
-        for k in range(len(t_set)):
-            self.set_joint_targets(q_set[k], qd_set[k])
-            if record_torques:
-                for _ in range(self.substeps):
-                    self._fast["stepSimulation"]()
-                    states = self._fast["getJointStates"](self.robot, self.joint_ids)
-                    torques.append([s[3] for s in states])
-                    velocities.append([s[1] for s in states])
-                self.time += self.substeps * self.physics_dt
-                self._cache.clear()
-            else:
-                self.step(self.substeps)
-            errors[k] = self.joint_state()[0] - q_set[k]
-            if self.on_control_period is not None:
-                self.on_control_period()
-        sq = np.sum(errors**2, axis=1)
+        self.meter.reset()
+        with self.recording() if record_torques else contextlib.nullcontext({}) as rec:
+            measured = self._run(n_set * every, q_set.tolist(), qd_set.tolist(), every=every)
+        if n_set:
+            self._q_goal = q_set[-1].copy()
+        errors = measured - q_set if n_set else np.zeros((0, 6))
         settle_time = self.hold(settle) if settle > 0 else 0.0
+        torques, qd = rec.get("torques", np.zeros((0, 6))), rec.get("qd", np.zeros((0, 6)))
         return ExecutionStats(
-            sim_time=len(t_set) * self.control_period + settle_time,
-            rms_tracking_error=float(np.sqrt(np.mean(sq / 6))) if len(sq) else 0.0,
-            max_tracking_error=float(np.abs(errors).max()) if len(sq) else 0.0,
-            torques=np.array(torques).reshape(-1, 6), qd=np.array(velocities).reshape(-1, 6))
+            sim_time=n_set * period + settle_time,
+            rms_tracking_error=float(np.sqrt(np.mean(errors**2))) if n_set else 0.0,
+            max_tracking_error=float(np.abs(errors).max()) if n_set else 0.0,
+            torques=torques, qd=qd, **self.meter.read())
 
     # ------------------------------------------------------------------ rendering
     def camera(self, width: int, height: int, target=(0.35, 0.0, 0.2), distance: float = 1.25,
