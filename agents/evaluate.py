@@ -13,15 +13,19 @@ import time
 from pathlib import Path
 
 import numpy as np
-from arm6r_gym.agents.train import check_env_id, make_env
 
+from arm6r_gym.agents.train import check_env_id, make_env
 from arm6r_gym.files import atomic_path, atomic_write_text
 
 __all__ = ["RandomPolicy", "evaluate", "format_report", "load_policy", "wilson_interval"]
 
 
 def wilson_interval(successes: int, n: int, z: float = 1.959964) -> tuple[float, float]:
-    """95% Wilson score interval of a success rate."""
+    """95% Wilson score interval of a success rate.
+
+    >>> [round(v, 3) for v in wilson_interval(98, 100)]
+    [0.93, 0.994]
+    """
     if n == 0:
         return (0.0, 1.0)
     if successes in (0, n):                            # the closed form, without rounding
@@ -161,8 +165,9 @@ def evaluate(env_id: str, policy: str = "planner", episodes: int = 100, seed: in
 
 
 def _evaluate_vec(env_id, pol, policy_name, episodes, seed, n_envs, kwargs, progress):
-    from arm6r_gym.agents.vec import ReportingSubprocVecEnv
     from tqdm.auto import tqdm
+
+    from arm6r_gym.agents.vec import ReportingSubprocVecEnv
 
     venv = ReportingSubprocVecEnv([functools.partial(make_env, env_id, **kwargs) for _ in range(n_envs)],
                                   start_method="spawn")

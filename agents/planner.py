@@ -13,10 +13,10 @@ observations of a VecEnv and recovers when a grasp misses.
 from __future__ import annotations
 
 import numpy as np
+
 from arm6r_gym.envs.actions import EEDelta, JointDelta, ViaPoint, ViaSequence
 from arm6r_gym.envs.observation import SLICES
 from arm6r_gym.envs.robot import top_down_pose
-
 from arm6r_gym.kinematics import UnreachablePose
 from arm6r_gym.robot import Arm6R
 

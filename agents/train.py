@@ -33,8 +33,8 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from arm6r_gym.envs import ENV_IDS
 
+from arm6r_gym.envs import ENV_IDS
 from arm6r_gym.files import atomic_path, atomic_write_text, remove_run_folder
 from arm6r_gym.yamlfile import load_yaml, short
 
@@ -209,9 +209,10 @@ def _prepare_run_dir(args: TrainArgs) -> Path:
 
 
 def _make_vec_env(env_id, n_envs, vec_env, seed, env_kwargs):
-    from arm6r_gym.agents.vec import ReportingSubprocVecEnv
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from arm6r_gym.agents.vec import ReportingSubprocVecEnv
 
     cls = ReportingSubprocVecEnv if vec_env == "subproc" and n_envs > 1 else DummyVecEnv
     kwargs = {"start_method": "spawn"} if cls is ReportingSubprocVecEnv else None
@@ -294,9 +295,10 @@ def _record_call(run: Path, args: TrainArgs, hp: dict, argv: list[str]) -> None:
 def train(args: TrainArgs, argv: list[str] | None = None) -> Path:
     """Train, evaluate periodically, checkpoint; returns the run folder."""
     import torch
-    from arm6r_gym.agents.callbacks import AppendingCSV, AtomicCheckpoint, ResumableEval, StderrTable, WallClockLimit
     from stable_baselines3.common.callbacks import CallbackList
     from stable_baselines3.common.logger import Logger, TensorBoardOutputFormat
+
+    from arm6r_gym.agents.callbacks import AppendingCSV, AtomicCheckpoint, ResumableEval, StderrTable, WallClockLimit
 
     check_env_id(args.env)
     cls = algo_class(args.algo)

@@ -176,22 +176,22 @@ def format_table(rows: list[Row], title: str) -> str:
 
 # ----------------------------------------------------------------------------- environments
 
-def _run_random(env, n_steps: int, seed: int = 0) -> tuple[float, float, int]:
-    """(wall s, simulated s, env steps) of ``n_steps`` random actions (resets not timed)."""
+def _run_policy(env, n_steps: int, seed: int = 0, policy=None) -> tuple[float, float, int]:
+    """(wall s, simulated s, env steps) of ``n_steps`` steps of ``policy`` (default: uniform
+    random actions); resets are not timed."""
     rng = np.random.default_rng(seed)
-    env.reset(seed=seed)
+    obs, _ = env.reset(seed=seed)
     wall = sim_time = 0.0
-    steps = 0
     actions = rng.uniform(-1, 1, (n_steps,) + env.action_space.shape).astype(np.float32)
-    for a in actions:
+    for i in range(n_steps):
+        a = actions[i] if policy is None else policy.predict(obs)[0]
         t0 = time.perf_counter()
-        _, _, term, trunc, info = env.step(a)
+        obs, _, term, trunc, info = env.step(a)
         wall += time.perf_counter() - t0
         sim_time += info["sim_time"]
-        steps += 1
         if term or trunc:
-            env.reset()
-    return wall, sim_time, steps
+            obs, _ = env.reset()
+    return wall, sim_time, n_steps
 
 
 def _raw_stepping(n_physics_steps: int) -> float:
@@ -212,41 +212,65 @@ def _raw_stepping(n_physics_steps: int) -> float:
     return wall
 
 
-def bench_env(quick: bool = False) -> list[Row]:
-    """Real-time factor and overhead of every mode, steps/s of the low-level modes, and the
-    closed-form IK against PyBullet's own IK on the same URDF.
-
-    Two references: the wall time the run itself spent inside ``stepSimulation`` (same scene,
-    same physics steps; the rest is env logic, so ``wall / physics - 1`` is the overhead), and
-    raw stepping of a fresh, resting scene for the same number of steps.
-    """
+def _measure_mode(mode: str, n: int, use_policy: bool, metering: bool = True, **env_kwargs) -> dict:
     import gymnasium as gym
 
+    from arm6r_gym.agents import PlannerPolicy
+
+    env = gym.make(f"Arm6RBallGrasp{mode}-v0", **env_kwargs)
+    sim = env.unwrapped.sim
+    sim.metering = metering
+    policy = PlannerPolicy(env) if use_policy else None
+    _run_policy(env, 2, policy=policy)                          # warm-up
+    sim.physics_wall = 0.0
+    wall, sim_time, steps = _run_policy(env, n, policy=policy)
+    out = {"wall": wall, "sim_time": sim_time, "steps": steps, "physics": sim.physics_wall,
+           "physics_steps": int(round(sim_time / sim.physics_dt))}
+    env.close()
+    return out
+
+
+def bench_env(quick: bool = False) -> list[Row]:
+    """Real-time factor and overhead of every mode, steps/s of the low-level modes, what the
+    torque meter costs, and the closed-form IK against PyBullet's own IK on the same URDF.
+
+    The via-point modes run the reference policy (every decision a real motion; random
+    via-points are half unreachable and move nothing); the low-level modes random actions.
+    References, measured in the same run: the wall time spent inside ``stepSimulation``
+    (same scene, same physics steps: the rest is env logic, so ``wall / physics − 1`` is the
+    overhead), and raw stepping of a fresh, resting scene for the same number of steps.
+    """
     import arm6r_gym  # noqa: F401  (registers the ids)
 
     rows = []
-    budget = {"ViaPoint": 60, "ViaSequence": 20, "EEDelta": 1000, "JointDelta": 1000}
+    budget = {"ViaPoint": 60, "ViaSequence": 20, "EEDelta": 2000, "JointDelta": 2000}
     for mode, n in budget.items():
         n = max(5, n // 5) if quick else n
-        env = gym.make(f"Arm6RBallGrasp{mode}-v0")
-        sim = env.unwrapped.sim
-        wall, sim_time, steps = _run_random(env, 1)        # warm-up
-        sim.physics_wall = 0.0
-        wall, sim_time, steps = _run_random(env, n)
-        physics = sim.physics_wall
-        env.close()
-        raw = _raw_stepping(int(round(sim_time / sim.physics_dt)))
-        goal = "≥ 100" if mode == "ViaPoint" else ""
-        rows.append(Row(f"{mode}: real-time factor, random actions ({steps} steps)", sim_time / wall,
-                        "sim s / wall s", "raw stepSimulation of a resting scene, same steps",
-                        sim_time / raw, goal))
-        rows.append(Row(f"{mode}: wall time per simulated second", 1e3 * wall / sim_time, "ms",
-                        "time inside stepSimulation in the same run", 1e3 * physics / sim_time,
-                        f"env overhead {100 * (wall / physics - 1):.1f}% (goal ≤ 25%)"))
-        if mode in ("EEDelta", "JointDelta"):
-            rows.append(Row(f"{mode}: env steps per second at 20 Hz control", steps / wall, "steps/s",
-                            "stepSimulation alone, same run", steps / physics,
-                            "≥ 1,500 /s (panda-gym PickAndPlace ~500 /s)"))
+        via = mode.startswith("Via")
+        m = _measure_mode(mode, n, use_policy=via)
+        raw = _raw_stepping(m["physics_steps"])
+        overhead = 100 * (m["wall"] / m["physics"] - 1)
+        actions = "reference policy" if via else "random actions"
+        rows.append(Row(f"{mode}: real-time factor, {actions} ({m['steps']} steps), servo-rate setpoints",
+                        m["sim_time"] / m["wall"], "sim s / wall s",
+                        "raw stepSimulation of a resting scene, same steps", m["sim_time"] / raw,
+                        "≥ 100" if mode == "ViaPoint" else ""))
+        rows.append(Row(f"{mode}: wall time per simulated second", 1e3 * m["wall"] / m["sim_time"], "ms",
+                        "time inside stepSimulation in the same run", 1e3 * m["physics"] / m["sim_time"],
+                        f"env overhead {overhead:.1f}% (goal ≤ {35 if via else 20}%)"))
+        if not via:
+            rows.append(Row(f"{mode}: env steps per second at 20 Hz control", m["steps"] / m["wall"], "steps/s",
+                            "stepSimulation alone, same run", m["steps"] / m["physics"],
+                            "≥ 1,500 /s" if mode == "EEDelta" else ""))
+    # what reading the motors after every physics step costs (info's peak_torque, work, ...)
+    n = 12 if quick else 60
+    on = _measure_mode("ViaPoint", n, use_policy=True)
+    off = _measure_mode("ViaPoint", n, use_policy=True, metering=False)
+    rows.append(Row("ViaPoint: real-time factor with the torque meter", on["sim_time"] / on["wall"], "sim s / wall s",
+                    "the same run without it", off["sim_time"] / off["wall"], "cost ≤ 10% (ratio ≥ 0.9)"))
+    stair = _measure_mode("ViaPoint", n, use_policy=True, setpoint_period=0.05)
+    rows.append(Row("ViaPoint: real-time factor, servo-rate setpoints", on["sim_time"] / on["wall"], "sim s / wall s",
+                    "50 ms setpoints (the envs before)", stair["sim_time"] / stair["wall"], ""))
     rows.extend(bench_ik_vs_pybullet(n=200 if quick else 1000))
     return rows
 

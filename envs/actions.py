@@ -12,9 +12,9 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from arm6r_gym.envs.robot import Motion, Robot, top_down_pose
 from gymnasium import spaces
 
+from arm6r_gym.envs.robot import Motion, Robot, top_down_pose
 from arm6r_gym.kinematics import UnreachablePose, pose_from_xyzrpy
 from arm6r_gym.trajectory import plan
 

@@ -7,12 +7,12 @@ from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
+from gymnasium import spaces
+
 from arm6r_gym.envs import observation
 from arm6r_gym.envs.actions import ACTION_MODES
 from arm6r_gym.envs.robot import Robot, top_down_pose
 from arm6r_gym.envs.task import BallGraspTask, SpawnRegion
-from gymnasium import spaces
-
 from arm6r_gym.kinematics import BRANCH_NAMES
 from arm6r_gym.robot import Arm6R
 from arm6r_gym.sim import Simulator
@@ -94,12 +94,19 @@ class Arm6RBallGraspEnv(gym.Env):
     ``gym.make("Arm6RBallGraspViaPoint-v0", interpolation="quintic", render_mode="rgb_array")``
 
     * ``action_mode``: "ViaPoint", "ViaSequence", "EEDelta" or "JointDelta";
-    * ``reward_type``: "sparse" or "dense"; ``interpolation``: "cubic" or "quintic";
-    * ``frame`` ("world"/"hand"), ``orientation`` ("top_down"/"full"), ``variable_duration``
+    * ``reward_type``: "sparse" or "dense"; ``interpolation``: "cubic" or "quintic" (the
+      source's) or "spline" (a C² cubic spline through all via-points, rest at both ends);
+    * ``action_mode_kwargs``: options of the action mode's class (e.g. ``{{"duration": 1.5}}``
+      for ViaPoint); an option the mode does not have is a ``TypeError`` naming it. Shortcuts:
+      ``frame`` ("world"/"hand"), ``orientation`` ("top_down"/"full"), ``variable_duration``
       (ViaPoint); ``n_points`` (ViaSequence);
     * ``robot_config``: path of a robot YAML (default the source's arm);
-    * ``control_period`` (0.05 s), ``physics_hz`` (240), ``ik_penalty`` (0.1),
-      ``terminate_on_success`` (True), ``render_mode``, ``render_width``/``render_height``;
+    * ``control_period`` (0.05 s: one decision of the low-level modes), ``physics_hz`` (240),
+      ``setpoint_period`` (None: planned motions reach the motors as a setpoint every physics
+      step, the servo rate; 0.05 gives the 50 ms staircase, for comparison only),
+      ``servo_ramp`` (True: a low-level target is fed as a ramp over its control period),
+      ``ik_penalty`` (0.1), ``terminate_on_success`` (True), ``render_mode``,
+      ``render_width``/``render_height``;
     * ``timing_info`` (False): add ``planning_time`` to ``info``. It is wall-clock time, so
       it is off by default: with it, infos are no longer bit-for-bit reproducible.
 
@@ -117,7 +124,10 @@ class Arm6RBallGraspEnv(gym.Env):
     ``ik_branch_name``, ``planning_time`` (wall seconds of IK + planning, with
     ``timing_info=True``),
     ``peak_joint_velocity`` / ``_acceleration`` / ``_jerk`` of the planned trajectory,
-    ``tracking_error`` (RMS joint error, rad), ``hand_ball_distance`` (m), ``ball_held``.
+    ``tracking_error`` (RMS joint error, rad), ``hand_ball_distance`` (m), ``ball_held``;
+    what the physics measured during the step, read after every physics step:
+    ``peak_torque`` (largest applied joint torque, N·m), ``peak_torque_step`` (largest change
+    of an applied joint torque between two physics steps, N·m) and ``work`` (Σ|τ·q̇|·Δt, J).
 
     ## Version History
 

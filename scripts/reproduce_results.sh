@@ -7,14 +7,14 @@ mkdir -p results docs
 
 # Reference (planner-only) policy, 500 episodes on seeds 100000.. (never used while writing it)
 for mode in ViaPoint ViaSequence; do
-  for interp in cubic quintic; do
+  for interp in cubic quintic spline; do
     arm6r eval --env "Arm6RBallGrasp${mode}-v0" --policy planner --interpolation "$interp" \
-      --episodes 500 --seed 100000 --no-progress --json "results/planner_${mode}_${interp}.json"
+      --episodes 500 --seed 100000 --no-progress --json "results/planner_${mode}_${interp}.json" --force
   done
 done
 for mode in EEDelta JointDelta; do
   arm6r eval --env "Arm6RBallGrasp${mode}-v0" --policy planner --episodes 500 --seed 100000 \
-    --no-progress --json "results/planner_${mode}.json"
+    --no-progress --json "results/planner_${mode}.json" --force
 done
 
 # The source's cubic-vs-quintic comparison, measured in the physics
@@ -23,6 +23,7 @@ arm6r compare-planners --n 100 --seed 0 --no-progress --json results/compare_pla
 
 # Figures
 arm6r plot trajectory --joint 3 --seed 0 --out docs/joint3_cubic_vs_quintic.png --force
+arm6r plot trajectory --joint 3 --seed 0 --spline --out docs/joint3_cubic_quintic_spline.png --force
 arm6r demo --interpolation quintic --seed 3 --out docs/ball_grasp_quintic.gif --force
 if command -v xvfb-run >/dev/null; then
   xvfb-run -a -s "-screen 0 1280x800x24" arm6r gui --exit-after 6 --screenshot docs/gui.png

@@ -5,12 +5,12 @@ import json
 import gymnasium as gym
 import numpy as np
 import pytest
-from arm6r_gym.agents import PlannerPolicy
-from arm6r_gym.agents.evaluate import evaluate, wilson_interval
-from arm6r_gym.agents.train import TrainArgs, check_env_id, load_hyperparams, parse_overrides, train
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 import arm6r_gym  # noqa: F401
+from arm6r_gym.agents import PlannerPolicy
+from arm6r_gym.agents.evaluate import evaluate, wilson_interval
+from arm6r_gym.agents.train import TrainArgs, check_env_id, load_hyperparams, parse_overrides, train
 
 MODES = ["ViaPoint", "ViaSequence", "EEDelta", "JointDelta"]
 
@@ -144,8 +144,9 @@ def test_every_algorithm_trains_a_few_steps(tmp_path, algo):
 
 
 def test_spaces_compatible_ignores_box_bounds_only():
-    from arm6r_gym.agents.evaluate import spaces_compatible
     from gymnasium import spaces
+
+    from arm6r_gym.agents.evaluate import spaces_compatible
 
     a = spaces.Dict({"o": spaces.Box(-1, 1, (3,), np.float32)})
     assert spaces_compatible(a, spaces.Dict({"o": spaces.Box(-2, 2, (3,), np.float32)}))

@@ -11,14 +11,14 @@ import numpy as np
 import psutil
 import pybullet
 import pytest
-from arm6r_gym.envs.core import HOME_HAND_POSITION
-from arm6r_gym.envs.task import SpawnRegion
 from gymnasium.utils.env_checker import check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 from stable_baselines3.common.vec_env import SubprocVecEnv
 
 import arm6r_gym
 from arm6r_gym import ENV_IDS, Arm6R
+from arm6r_gym.envs.core import HOME_HAND_POSITION
+from arm6r_gym.envs.task import SpawnRegion
 
 MODES = ["ViaPoint", "ViaSequence", "EEDelta", "JointDelta"]
 #: Warnings that check_env may print and we accept (none so far).

@@ -16,11 +16,11 @@ import gymnasium as gym
 import numpy as np
 import pytest
 import yaml
-from arm6r_gym.agents.train import TrainArgs, train
-from arm6r_gym.envs.task import BallGraspTask
 
 import arm6r_gym  # noqa: F401
 from arm6r_gym import Arm6R, UnreachablePose, cli
+from arm6r_gym.agents.train import TrainArgs, train
+from arm6r_gym.envs.task import BallGraspTask
 from arm6r_gym.files import atomic_path, atomic_write_text, remove_run_folder
 from arm6r_gym.trajectory import MIN_SEGMENT, plan
 

@@ -9,12 +9,12 @@ import math
 import gymnasium as gym
 import numpy as np
 import pytest
-from arm6r_gym.envs import ENV_IDS
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 import arm6r_gym  # noqa: F401
+from arm6r_gym.envs import ENV_IDS
 
 DOCUMENTED = (ValueError, TypeError)
 

@@ -14,6 +14,7 @@ import sys
 import tempfile
 import time
 from dataclasses import dataclass, field
+from operator import mul, sub
 
 import numpy as np
 import pybullet
@@ -107,6 +108,10 @@ class Simulator:
         self.setpoint_substeps = int(round(n_set))
         self.servo_ramp = servo_ramp
         self.meter = TorqueMeter()
+        self._ramp = np.arange(1, int(round(n_sub)) + 1) / int(round(n_sub))
+        #: read the motors after every physics step (peak torque, torque step, work); off
+        #: only to measure what it costs
+        self.metering = True
         self._period_step = 0
         self.arm = arm
         self.physics_dt = 1.0 / physics_hz
@@ -367,59 +372,61 @@ class Simulator:
         """Advance the physics by n steps of 1/physics_hz s, setpoints unchanged."""
         self._run(n)
 
-    def _run(self, n: int, q_targets=None, qd_targets=None, every: int = 1) -> np.ndarray | None:
+    def _run(self, n: int, q_targets=None, qd_targets=None, every: int = 1) -> np.ndarray:
         """The one stepping path: ``n`` physics steps; before step ``k`` with ``k % every ==
-        0`` the motors get setpoint ``k // every`` of ``q_targets``/``qd_targets`` (lists of
-        6-lists, the bias of the integral loop added); after every step the torque meter
-        reads the motors. ``physics_wall`` accumulates the wall time inside
-        ``stepSimulation`` (for the overhead benchmark). Returns the measured joints (n // every,
-        6) at the end of each setpoint's span when targets are given."""
+        0`` the motors get setpoint ``k // every`` of ``q_targets`` ((m, 6) rad, the bias of
+        the integral loop added) and ``qd_targets`` (m lists of 6). After every step the torque meter reads
+        the motors (unless ``metering`` is off). ``physics_wall`` accumulates the wall time
+        inside ``stepSimulation`` (for the overhead benchmark). Returns the measured joints
+        (n // substeps, 6) at the end of every control period of the run."""
         fast = self._fast
-        step, states_of, control = fast["stepSimulation"], fast["getJointStates"], fast["setJointMotorControlArray"]
-        robot, joints, meter, dt = self.robot, self.joint_ids, self.meter, self.physics_dt
-        gains = {"positionGains": [self.kp] * 6, "velocityGains": [self.kd] * 6, "forces": list(self.arm.max_effort)}
-        bias = self._bias.tolist()
-        measured = [] if q_targets is not None else None
+        step, states_of = fast["stepSimulation"], fast["getJointStates"]
+        robot, joints, meter, dt, substeps = self.robot, self.joint_ids, self.meter, self.physics_dt, self.substeps
+        if q_targets is not None:
+            control = functools.partial(fast["setJointMotorControlArray"], robot, joints, pybullet.POSITION_CONTROL,
+                                        positionGains=[self.kp] * 6, velocityGains=[self.kd] * 6,
+                                        forces=list(self.arm.max_effort))
+            q_targets = (np.asarray(q_targets, dtype=float) + self._bias).tolist()
+        measured = []
         peak, peak_step, work, last = meter.peak, meter.peak_step, meter.work, meter.last
-        records = meter.records
+        records, metering = meter.records, self.metering or meter.records is not None
+        clock = time.perf_counter
         stepping = 0.0
         states = None
         for k in range(n):
             if q_targets is not None and k % every == 0:
                 j = k // every
-                control(robot, joints, pybullet.POSITION_CONTROL,
-                        targetPositions=[a + b for a, b in zip(q_targets[j], bias)],
-                        targetVelocities=qd_targets[j], **gains)
-            t0 = time.perf_counter()
+                control(targetPositions=q_targets[j], targetVelocities=qd_targets[j])
+            t0 = clock()
             step()
-            stepping += time.perf_counter() - t0
-            states = states_of(robot, joints)
-            tau = [s[3] for s in states]
-            for i in range(6):
-                t = tau[i]
-                if t > peak or -t > peak:
-                    peak = abs(t)
-                work += abs(t * states[i][1]) * dt
+            stepping += clock() - t0
+            boundary = (k + 1) % substeps == 0
+            if metering:
+                states = states_of(robot, joints)
+                tau = [s[3] for s in states]
+                qd = [s[1] for s in states]
+                peak = max(peak, max(map(abs, tau)))
+                work += dt * sum(map(abs, map(mul, tau, qd)))
                 if last is not None:
-                    d = abs(t - last[i])
-                    if d > peak_step:
-                        peak_step = d
-            last = tau
-            if records is not None:
-                records.append((tau, [s[1] for s in states]))
-            if measured is not None and (k + 1) % every == 0:
+                    peak_step = max(peak_step, max(map(abs, map(sub, tau, last))))
+                last = tau
+                if records is not None:
+                    records.append((tau, qd))
+            elif boundary or k == n - 1:
+                states = states_of(robot, joints)
+            if boundary:
                 measured.append([s[0] for s in states])
-            if self.on_control_period is not None and (self._period_step + k + 1) % self.substeps == 0:
+            if self.on_control_period is not None and (self._period_step + k + 1) % substeps == 0:
                 self._cache.clear()
                 self.on_control_period()
         meter.peak, meter.peak_step, meter.work, meter.last = peak, peak_step, work, last
-        self._period_step = (self._period_step + n) % self.substeps
+        self._period_step = (self._period_step + n) % substeps
         self.physics_wall += stepping
         self.time += n * dt
         self._cache.clear()
         if states is not None:
             self._cache["joints"] = (np.array([s[0] for s in states]), np.array([s[1] for s in states]))
-        return None if measured is None else np.array(measured)
+        return np.array(measured).reshape(-1, 6)
 
     def hold(self, duration: float) -> float:
         """Hold the last position setpoint for ``duration`` s (whole control periods), with the
@@ -446,9 +453,8 @@ class Simulator:
         ramp = self.servo_ramp if ramp is None else ramp
         n = self.substeps
         if ramp and n > 1:
-            s = (np.arange(1, n + 1) / n)[:, None]
-            targets = (self._q_goal + s * (q - self._q_goal)).tolist()
-            velocities = [list(map(float, velocity))] * n
+            targets = self._q_goal + self._ramp[:, None] * (q - self._q_goal)
+            velocities = [np.asarray(velocity, dtype=float).tolist()] * n
             self._q_goal = q.copy()
             self._run(n, targets, velocities, every=1)
         else:
@@ -467,9 +473,9 @@ class Simulator:
 
         Setpoint k is the plan at the end of its span, ``t0 + (k + 1)·T_s``: the motors aim
         where the plan will be when the next setpoint arrives (the bias of the integral loop
-        is kept from before). Tracking error is measured against the plan at the same
-        instants. ``settle`` then holds the final setpoint (see :meth:`hold`). The fingers
-        keep their last command. The torque meter covers the whole call."""
+        is kept from before). Tracking error is measured against the plan at the end of
+        every control period. ``settle`` then holds the final setpoint (see :meth:`hold`).
+        The fingers keep their last command. The torque meter covers the whole call."""
         every = self.setpoint_substeps
         period = every * self.physics_dt
         n_set = int(np.ceil(traj.duration / period - 1e-9))
@@ -477,10 +483,12 @@ class Simulator:
         q_set, qd_set, _ = traj.at(t_set)
         self.meter.reset()
         with self.recording() if record_torques else contextlib.nullcontext({}) as rec:
-            measured = self._run(n_set * every, q_set.tolist(), qd_set.tolist(), every=every)
+            measured = self._run(n_set * every, q_set, qd_set.tolist(), every=every)
         if n_set:
             self._q_goal = q_set[-1].copy()
-        errors = measured - q_set if n_set else np.zeros((0, 6))
+        # tracking error at the end of every control period, against the plan there
+        t_meas = traj.times[0] + self.control_period * np.arange(1, len(measured) + 1)
+        errors = measured - traj.at(t_meas)[0] if len(measured) else np.zeros((0, 6))
         settle_time = self.hold(settle) if settle > 0 else 0.0
         torques, qd = rec.get("torques", np.zeros((0, 6))), rec.get("qd", np.zeros((0, 6)))
         return ExecutionStats(
