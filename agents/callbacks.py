@@ -10,6 +10,7 @@ survives kills, full disks and resumes (see :mod:`arm6r_gym.agents.train`).
 * :class:`AppendingCSV`: SB3's CSV writer that continues an existing ``progress.csv``.
 * :class:`StderrTable`: SB3's console table, on stderr, at most once every N steps.
 * :class:`WallClockLimit`: stop after a wall-time budget.
+* :class:`StderrProgress`: a progress bar on stderr.
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ from stable_baselines3.common.logger import CSVOutputFormat, HumanOutputFormat, 
 
 from arm6r_gym.files import atomic_path
 
-__all__ = ["AppendingCSV", "AtomicCheckpoint", "ResumableEval", "StderrTable", "WallClockLimit",
+__all__ = ["AppendingCSV", "AtomicCheckpoint", "ResumableEval", "StderrProgress", "StderrTable", "WallClockLimit",
            "checkpoint_steps", "list_checkpoints"]
 
 _CHECKPOINT = re.compile(r"model_(\d+)_steps\.zip")
@@ -161,3 +162,24 @@ class StderrTable(KVWriter):
 
     def close(self) -> None:
         pass
+
+
+class StderrProgress(BaseCallback):
+    """A tqdm progress bar of environment steps on stderr (SB3's own bar draws on stdout)."""
+
+    def __init__(self, total: int):
+        super().__init__()
+        self.total = total
+
+    def _on_training_start(self) -> None:
+        from tqdm.auto import tqdm
+
+        self.bar = tqdm(total=self.total, initial=self.num_timesteps, unit="step", file=sys.stderr,
+                        desc="train", dynamic_ncols=True)
+
+    def _on_step(self) -> bool:
+        self.bar.update(self.num_timesteps - self.bar.n)
+        return True
+
+    def _on_training_end(self) -> None:
+        self.bar.close()

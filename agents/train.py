@@ -298,7 +298,14 @@ def train(args: TrainArgs, argv: list[str] | None = None) -> Path:
     from stable_baselines3.common.callbacks import CallbackList
     from stable_baselines3.common.logger import Logger, TensorBoardOutputFormat
 
-    from arm6r_gym.agents.callbacks import AppendingCSV, AtomicCheckpoint, ResumableEval, StderrTable, WallClockLimit
+    from arm6r_gym.agents.callbacks import (
+        AppendingCSV,
+        AtomicCheckpoint,
+        ResumableEval,
+        StderrProgress,
+        StderrTable,
+        WallClockLimit,
+    )
 
     check_env_id(args.env)
     cls = algo_class(args.algo)
@@ -327,11 +334,13 @@ def train(args: TrainArgs, argv: list[str] | None = None) -> Path:
         ]
         if hp.get("max_minutes"):
             callbacks.append(WallClockLimit(float(hp["max_minutes"])))
+        if args.progress:
+            callbacks.append(StderrProgress(int(hp["n_timesteps"])))
         remaining = int(hp["n_timesteps"]) - int(model.num_timesteps)
         t0 = time.perf_counter()
         if remaining > 0:
             model.learn(total_timesteps=remaining, callback=CallbackList(callbacks),
-                        progress_bar=args.progress, reset_num_timesteps=not args.resume)
+                        reset_num_timesteps=not args.resume)
         with atomic_path(run / "model.zip", suffix=".zip") as tmp:
             model.save(tmp)
         previous = json.loads((run / "summary.json").read_text()) if (run / "summary.json").exists() else {}

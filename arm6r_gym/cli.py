@@ -21,6 +21,9 @@ def cmd_bench(args: argparse.Namespace) -> int:
     for section in sections:
         if section == "soak":
             print(bench.soak(progress=not args.quick))
+        if section == "compare":
+            print(bench.format_table(bench.bench_compare(args.others_python, steps=200 if args.quick else 2000),
+                                     "Beside panda-gym and Gymnasium-Robotics"))
         if section == "accuracy":
             print(bench.accuracy_report())
         if section == "kinematics":
@@ -152,9 +155,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("bench", help="print the benchmark tables (ratios against same-run references)",
                        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    p.add_argument("--only", choices=["all", "kinematics", "env", "accuracy", "soak"], default="kinematics",
-                   help="which table to print (soak: long random-action runs, RSS and non-finite counts; "
-                        "not part of all)")
+    p.add_argument("--only", choices=["all", "kinematics", "env", "accuracy", "soak", "compare"],
+                   default="kinematics",
+                   help="which table to print (soak: long random-action runs, RSS and non-finite counts; compare: "
+                        "EEDelta beside panda-gym and Fetch; neither is part of all)")
+    p.add_argument("--others-python", default=None, metavar="PYTHON",
+                   help="for --only compare: an interpreter with panda-gym, gymnasium-robotics, mujoco<3.4 "
+                        "(default: this one, with the 'compare' extra)")
     p.add_argument("--n", type=int, default=100_000, help="batch size for the batched IK/FK figures")
     p.add_argument("--quick", action="store_true", help="shorter environment runs (noisier figures)")
     p.set_defaults(func=cmd_bench)

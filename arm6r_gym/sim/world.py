@@ -17,12 +17,23 @@ from dataclasses import dataclass, field
 from operator import mul, sub
 
 import numpy as np
-import pybullet
-from pybullet_utils.bullet_client import BulletClient
 
 from arm6r_gym.robot import Arm6R
+from arm6r_gym.sim._quiet import BulletClient, pybullet
 from arm6r_gym.sim.urdf import ARM_JOINTS, FINGER_JOINTS, HAND_LINK, build_urdf
 from arm6r_gym.trajectory import Trajectory
+
+
+class _QuietClient(BulletClient):
+    """``BulletClient`` that connects without options: BulletClient passes ``options=''``,
+    which makes PyBullet print "argv[0]=" on stdout for every world."""
+
+    def __init__(self, connection_mode: int):
+        self._shapes = {}
+        self._pid = os.getpid()
+        self._client = pybullet.connect(connection_mode)
+        if self._client < 0:
+            raise RuntimeError("PyBullet could not connect")
 
 __all__ = ["BALL_RADIUS", "ExecutionStats", "Simulator", "TorqueMeter"]
 
@@ -124,7 +135,7 @@ class Simulator:
         if gui and sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
             raise RuntimeError("the PyBullet GUI (render_mode='human', arm6r gui) needs a display: "
                                "set DISPLAY, e.g. run under `xvfb-run -a`")
-        self.client = BulletClient(connection_mode=pybullet.GUI if gui else pybullet.DIRECT)
+        self.client = _QuietClient(pybullet.GUI if gui else pybullet.DIRECT)
         c = self.client
         # Hot calls bound once to this client's id: BulletClient's __getattr__ builds a
         # partial on every call, which costs more than the call itself in the step loop.
