@@ -118,6 +118,18 @@ def cmd_gui(args: argparse.Namespace) -> int:
                    exit_after=args.exit_after, screenshot=args.screenshot, ball_seed=args.seed)
 
 
+def cmd_urdf(args: argparse.Namespace) -> int:
+    from arm6r_gym.files import atomic_write_text, check_output
+    from arm6r_gym.robot import Arm6R
+    from arm6r_gym.sim.urdf import build_urdf
+
+    check_output(args.out, args.force, (".urdf",))
+    arm = Arm6R.from_yaml(args.robot_config) if args.robot_config else Arm6R.default()
+    atomic_write_text(args.out, build_urdf(arm))
+    print(f"wrote {args.out} ({arm.name}: 6 revolute joints with limits, 2 prismatic fingers, inertias)")
+    return 0
+
+
 def _check_out(path: str, suffixes: tuple[str, ...], force: bool) -> None:
     from arm6r_gym.files import check_output
 
@@ -130,6 +142,18 @@ def _add_common(p: argparse.ArgumentParser) -> None:
                    help="joint trajectory: the source's cubic or quintic, or the C² spline")
     p.add_argument("--seed", type=int, default=0, help="random seed")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+class _HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """Shows "(default: X)" only where the help text does not already say its default and
+    the default is worth showing (not None, False or an empty string or list)."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        d = action.default
+        if "default" in text.lower() or d is None or d is False or d is argparse.SUPPRESS or d in ("", []):
+            return text
+        return super()._get_help_string(action)
 
 
 def _positive_int(text: str) -> int:
@@ -149,12 +173,12 @@ def _nonnegative_int(text: str) -> int:
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="arm6r", description="arm6r-gym: the 6R arm of SPEC.md as Gymnasium environments.",
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+        formatter_class=_HelpFormatter)
     parser.add_argument("--version", action="version", version=f"arm6r-gym {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
 
     p = sub.add_parser("bench", help="print the benchmark tables (ratios against same-run references)",
-                       formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+                       formatter_class=_HelpFormatter)
     p.add_argument("--only", choices=["all", "kinematics", "env", "accuracy", "soak", "compare"],
                    default="kinematics",
                    help="which table to print (soak: long random-action runs, RSS and non-finite counts; compare: "
@@ -166,7 +190,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true", help="shorter environment runs (noisier figures)")
     p.set_defaults(func=cmd_bench)
 
-    fmt = argparse.ArgumentDefaultsHelpFormatter
+    fmt = _HelpFormatter
     p = sub.add_parser("train", help="train a Stable-Baselines3 agent", formatter_class=fmt)
     _add_common(p)
     p.add_argument("--algo", choices=["ppo", "sac", "td3", "tqc"], default="sac", help="algorithm")
@@ -232,6 +256,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="ball position seed")
     p.add_argument("--force", action="store_true", help="overwrite an existing file")
     p.set_defaults(func=cmd_demo)
+
+    p = sub.add_parser("urdf", help="export the URDF generated from a robot config (ROS, MoveIt, other simulators)",
+                       formatter_class=fmt)
+    p.add_argument("--robot-config", default=None, help="robot YAML (default: the source's arm)")
+    p.add_argument("--out", required=True, help="URDF file to write")
+    p.add_argument("--force", action="store_true", help="overwrite an existing file")
+    p.set_defaults(func=cmd_urdf)
 
     p = sub.add_parser("gui", help="the source's interactive simulator in the PyBullet GUI",
                        formatter_class=fmt)

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import os
+import sys
 from pathlib import Path
 
 import gymnasium as gym
@@ -155,6 +157,10 @@ class Arm6RBallGraspEnv(gym.Env):
                            setpoint_period=setpoint_period,
                            flags={"terminate_on_success": terminate_on_success, "timing_info": timing_info,
                                   "servo_ramp": servo_ramp})
+        if sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
+            # "human" needs a display: without one, say so in this instance's metadata, so
+            # Gymnasium's check_env (which makes the env once per declared mode) passes headless
+            self.metadata = {**type(self).metadata, "render_modes": ["rgb_array"]}
         mode_kwargs = _mode_kwargs(action_mode, action_mode_kwargs, frame=frame, orientation=orientation,
                                    variable_duration=variable_duration, n_points=n_points)
         self.arm = Arm6R.from_yaml(robot_config) if robot_config else Arm6R.default()

@@ -1,0 +1,146 @@
+"""At home in the RL ecosystem: the README's "Use it with" blocks run as written, the zoo
+trains and enjoys, published models load the standard SB3 way, stdout carries results only,
+the URDF export matches the DH frames."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import shlex
+import subprocess
+import sys
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import yaml
+
+import arm6r_gym  # noqa: F401
+from arm6r_gym import Arm6R, cli
+
+ROOT = Path(__file__).resolve().parents[1]
+README = (ROOT / "README.md").read_text()
+
+
+def _blocks(lang: str) -> list[str]:
+    section = README.split("## Use it with", 1)[1].split("\n## ", 1)[0]
+    return re.findall(rf"```{lang}\n(.*?)```", section, flags=re.S)
+
+
+@pytest.mark.parametrize("index", range(len(_blocks("python"))))
+def test_readme_use_it_with_python_blocks_run(tmp_path, monkeypatch, index):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "models").symlink_to(ROOT / "models")
+    code = _blocks("python")[index]
+    exec(compile(code, f"README block {index}", "exec"), {"__name__": "__readme__"})
+    if "RecordVideo" in code:
+        assert list((tmp_path / "videos").glob("*.mp4"))
+
+
+def test_readme_zoo_commands_train_save_and_enjoy(tmp_path):
+    lines = [line for line in _blocks("bash")[0].splitlines() if line.startswith("python -m rl_zoo3")]
+    train, enjoy = (shlex.split(line) for line in lines)
+    train = [a if a != "configs/zoo/sac.yml" else str(ROOT / a) for a in train] + ["-n", "300"]
+    enjoy[enjoy.index("-n") + 1] = "20"
+    env = {**os.environ, "OMP_NUM_THREADS": "1"}
+    for cmd in (train, enjoy):
+        cmd[0] = sys.executable
+        r = subprocess.run(cmd, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600)
+        assert r.returncode == 0, r.stderr[-2000:]
+    assert list((tmp_path / "logs" / "sac").glob("Arm6RBallGraspViaPointDense-v0_1/*.zip"))
+    assert "Mean reward" in r.stdout
+
+
+def test_zoo_files_are_generated_from_the_train_configs():
+    from arm6r_gym.agents.zoo import ZOO_DIR, main, render
+
+    assert main(["--check"]) == 0, "configs/zoo is stale: run python -m arm6r_gym.agents.zoo"
+    zoo = yaml.safe_load((ZOO_DIR / "sac.yml").read_text())
+    assert set(zoo) == set(arm6r_gym.ENV_IDS)
+    assert zoo["Arm6RBallGraspEEDelta-v0"]["replay_buffer_class"] == "HerReplayBuffer"
+    assert "her" not in render("sac") and "eval_freq" not in render("td3")
+
+
+def test_published_models_load_the_standard_sb3_way():
+    import stable_baselines3 as sb3
+
+    index = yaml.safe_load((ROOT / "models" / "index.yml").read_text())
+    assert index, "models/index.yml lists the published models"
+    for name, entry in index.items():
+        env = gym.make(entry["env_id"])
+        model = getattr(sb3, entry["algo"].upper()).load(ROOT / "models" / name, env=env)
+        obs, _ = env.reset(seed=0)
+        assert env.action_space.contains(model.predict(obs, deterministic=True)[0])
+        env.close()
+
+
+def test_eval_stdout_is_only_the_result(tmp_path):
+    base = [sys.executable, "-m", "arm6r_gym.cli", "eval", "--env", "Arm6RBallGraspViaSequence-v0", "--episodes", "2"]
+    r = subprocess.run(base, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    lines = r.stdout.strip().splitlines()
+    assert lines[0].startswith("env ") and lines[-1].startswith("wall time") and len(lines) == 10, r.stdout
+    assert "argv" not in r.stdout and "pybullet build time" not in r.stdout + r.stderr
+    out = tmp_path / "r.json"
+    r = subprocess.run([*base, "--json", str(out)], capture_output=True, text=True, timeout=300)
+    assert json.loads(out.read_text())["episodes"] == 2
+
+
+def test_train_stdout_is_only_the_run_folder(tmp_path):
+    r = subprocess.run([sys.executable, "-m", "arm6r_gym.cli", "train", "--env", "Arm6RBallGraspViaPoint-v0",
+                        "--out", str(tmp_path / "run"), "--timesteps", "40", "--log-every", "20",
+                        "--hp", "learning_starts=12", "eval_freq=20", "eval_episodes=1",
+                        "policy_kwargs={net_arch: [8]}"],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == f"run folder: {tmp_path / 'run'}"
+    assert "total_timesteps" in r.stderr                    # the SB3 table, on stderr
+
+
+def test_help_texts_have_no_empty_defaults():
+    parser = cli.build_parser()
+    for name, sub in parser._subparsers._group_actions[0].choices.items():
+        text = sub.format_help()
+        assert "(default: )" not in text and "(default: None)" not in text, name
+
+
+def test_check_env_passes_headless_with_rgb_array():
+    from gymnasium.utils.env_checker import check_env
+
+    env = gym.make("Arm6RBallGraspJointDelta-v0", render_mode="rgb_array", render_width=32, render_height=24)
+    check_env(env.unwrapped)
+    env.close()
+
+
+def test_urdf_export_loads_in_a_fresh_pybullet_and_matches_the_dh_frames(tmp_path):
+    from arm6r_gym.sim._quiet import BulletClient, pybullet
+
+    cfg = yaml.safe_load((Path(arm6r_gym.robot.default_config_path())).read_text())
+    cfg["name"] = "longer_arm"
+    cfg["lengths"]["L3"] = 6.0
+    robot_yaml = tmp_path / "robot.yaml"
+    robot_yaml.write_text(yaml.safe_dump(cfg))
+    out = tmp_path / "arm.urdf"
+    assert cli.main(["urdf", "--robot-config", str(robot_yaml), "--out", str(out)]) == 0
+    assert cli.main(["urdf", "--out", str(out)]) == 2, "refuses to overwrite without --force"
+    arm = Arm6R.from_yaml(robot_yaml)
+    client = BulletClient(pybullet.DIRECT)
+    body = client.loadURDF(str(out), useFixedBase=True, flags=pybullet.URDF_USE_INERTIA_FROM_FILE)
+    names = {client.getJointInfo(body, j)[12].decode(): j for j in range(client.getNumJoints(body))}
+    arm_joints = [j for j in range(client.getNumJoints(body))
+                  if client.getJointInfo(body, j)[2] == pybullet.JOINT_REVOLUTE]
+    assert len(arm_joints) == 6 and client.getBodyInfo(body)[1].decode() == "longer_arm"
+    rng = np.random.default_rng(0)
+    for q in rng.uniform(arm.limits[:, 0], arm.limits[:, 1], (50, 6)):
+        for j, qi in zip(arm_joints, q):
+            client.resetJointState(body, j, float(qi))
+        H = arm.link_frames(q)[6]
+        pos = client.getLinkState(body, names["hand"], computeForwardKinematics=True)[4]
+        np.testing.assert_allclose(pos, H[:3, 3], atol=1e-6)
+    # limits and inertias are in the file
+    info = client.getJointInfo(body, arm_joints[1])
+    assert info[8] < arm.limits[1, 0] and info[9] > arm.limits[1, 1]     # stops just past the limits
+    assert client.getDynamicsInfo(body, arm_joints[1])[0] > 0
+    client.disconnect()
