@@ -271,6 +271,13 @@ def bench_env(quick: bool = False) -> list[Row]:
     stair = _measure_mode("ViaPoint", n, use_policy=True, setpoint_period=0.05)
     rows.append(Row("ViaPoint: real-time factor, servo-rate setpoints", on["sim_time"] / on["wall"], "sim s / wall s",
                     "50 ms setpoints (the envs before)", stair["sim_time"] / stair["wall"], ""))
+    # image observations (TinyRenderer, headless): what an 84×84 camera image costs per step
+    n = 100 if quick else 500
+    state = _measure_mode("EEDelta", n, use_policy=False)
+    image = _measure_mode("EEDelta", n, use_policy=False, obs_mode="rgb")
+    rows.append(Row("EEDelta, obs_mode='rgb' (84×84 image): env steps per second", image["steps"] / image["wall"],
+                    "steps/s", "obs_mode='state', same run", state["steps"] / state["wall"],
+                    f"image cost {1e3 * (image['wall'] - state['wall']) / n:.2f} ms per step"))
     rows.extend(bench_ik_vs_pybullet(n=200 if quick else 1000))
     return rows
 
@@ -386,13 +393,17 @@ def accuracy_report(seed: int = 0) -> str:
             sim.reset(sc.q_via[0], ball_position=[2.0, 2.0, sim.ball_radius])
             sim.hold(0.3)
             stats = sim.execute(plan(sc.q_via, sc.times, method=method, dt=sim.control_period))
-            lines.append(f"| RMS joint tracking error, ball-grasp path (seed {seed}), {method}, 50 ms setpoints "
+            lines.append(f"| RMS joint tracking error, ball-grasp path (seed {seed}), {method}, servo-rate setpoints "
                          f"| {stats.rms_tracking_error:.4f} rad |")
         # the gravity sag: after the path, hold 0.1 s without and with the integral loop
         target = arm.fk(sc.q_via[-1])[:3, 3]
         for gain, label in ((0.0, "without"), (None, "with")):
-            sim.reset(sc.q_via[0], ball_position=[2.0, 2.0, sim.ball_radius])
-            sim.hold(0.3)
+            sim.reset(sc.q_via[0], ball_position=[2.0, 2.0, sim.ball_radius])     # bias 0
+            for _ in range(6):                                                    # 0.3 s at rest
+                if gain is None:
+                    sim.hold(0.05)
+                else:
+                    sim.servo(sim.setpoint, integral_gain=gain, velocity=np.zeros(6))
             sim.execute(plan(sc.q_via, sc.times, dt=sim.control_period))
             for _ in range(2):
                 if gain is None:

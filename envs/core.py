@@ -27,6 +27,10 @@ HOME_HAND_POSITION = (0.48, 0.0, 0.22)
 SETTLE_TIME = 1.5
 
 _BALL_FROM_HAND = observation.SLICES["ball_from_hand"]
+#: What an observation holds: the state vector, a camera image, or both (goals always).
+OBS_MODES = ("state", "rgb", "state+rgb")
+#: The camera of image observations (Simulator.camera keywords): the workspace from the front left.
+DEFAULT_CAMERA = {"target": (0.3, 0.0, 0.2), "distance": 1.1, "yaw": 50.0, "pitch": -30.0}
 
 
 class Arm6RBallGraspEnv(gym.Env):
@@ -109,6 +113,11 @@ class Arm6RBallGraspEnv(gym.Env):
       ``servo_ramp`` (True: a low-level target is fed as a ramp over its control period),
       ``ik_penalty`` (0.1), ``terminate_on_success`` (True), ``render_mode``,
       ``render_width``/``render_height``;
+    * ``obs_mode``: "state" (default), "rgb" (a camera image instead of the state vector)
+      or "state+rgb"; the image is ``uint8`` (H, W, 3) under the key ``image``, rendered
+      headless with TinyRenderer; ``image_size`` (W, H), default (84, 84); ``camera``: any of
+      ``target``, ``distance``, ``yaw``, ``pitch`` (default: the workspace from the front
+      left). The goals stay in the Dict (HER); the planner policy needs the state vector;
     * ``timing_info`` (False): add ``planning_time`` to ``info``. It is wall-clock time, so
       it is off by default: with it, infos are no longer bit-for-bit reproducible.
 
@@ -146,7 +155,8 @@ class Arm6RBallGraspEnv(gym.Env):
                  robot_config: str | Path | None = None, control_period: float = 0.05,
                  physics_hz: float = 240.0, setpoint_period: float | None = None, servo_ramp: bool = True,
                  ik_penalty: float = 0.1, terminate_on_success: bool = True, render_width: int = 480,
-                 render_height: int = 360, timing_info: bool = False):
+                 render_height: int = 360, timing_info: bool = False, obs_mode: str = "state",
+                 image_size: tuple[int, int] = (84, 84), camera: dict | None = None):
         if action_mode not in ACTION_MODES:
             raise ValueError(f"action_mode must be one of {sorted(ACTION_MODES)}, got {action_mode!r}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -157,6 +167,15 @@ class Arm6RBallGraspEnv(gym.Env):
                            setpoint_period=setpoint_period,
                            flags={"terminate_on_success": terminate_on_success, "timing_info": timing_info,
                                   "servo_ramp": servo_ramp})
+        if obs_mode not in OBS_MODES:
+            raise ValueError(f"obs_mode must be one of {OBS_MODES}, got {obs_mode!r}")
+        if (not isinstance(image_size, (tuple, list)) or len(image_size) != 2
+                or not all(isinstance(v, int) and not isinstance(v, bool) and 8 <= v <= 1024 for v in image_size)):
+            raise ValueError(f"image_size must be (width, height), integers in [8, 1024], got {image_size!r}")
+        camera = {**DEFAULT_CAMERA, **(camera or {})}
+        unknown = set(camera) - set(DEFAULT_CAMERA)
+        if unknown:
+            raise TypeError(f"camera has no option {sorted(unknown)[0]!r} (options: {', '.join(DEFAULT_CAMERA)})")
         if sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
             # "human" needs a display: without one, say so in this instance's metadata, so
             # Gymnasium's check_env (which makes the env once per declared mode) passes headless
@@ -179,11 +198,14 @@ class Arm6RBallGraspEnv(gym.Env):
         self.action_space = self.action_mode.space
         box = spaces.Box(-10.0, 10.0, shape=(3,), dtype=np.float32)
         high = observation.bounds()
-        self.observation_space = spaces.Dict({
-            "observation": spaces.Box(-high, high, dtype=np.float32),
-            "achieved_goal": box,
-            "desired_goal": box,
-        })
+        self.obs_mode, self.image_size, self.camera = obs_mode, (int(image_size[0]), int(image_size[1])), camera
+        obs_spaces = {}
+        if obs_mode != "rgb":
+            obs_spaces["observation"] = spaces.Box(-high, high, dtype=np.float32)
+        if obs_mode != "state":
+            w, h = self.image_size
+            obs_spaces["image"] = spaces.Box(0, 255, shape=(h, w, 3), dtype=np.uint8)
+        self.observation_space = spaces.Dict({**obs_spaces, "achieved_goal": box, "desired_goal": box})
         # The start state: the arm at home, settled under its motors (the integral loop has
         # taken up gravity), so an episode's first motion starts without a torque jump.
         self.robot.reset(self.q_home)
@@ -202,7 +224,7 @@ class Arm6RBallGraspEnv(gym.Env):
         self.sim.restore(self._initial_state)
         self.robot.q_cmd = self.q_home.copy()
         self.task.reset(self.np_random)
-        obs = self._get_obs()
+        obs = self._public(self._get_obs())
         return obs, {"is_success": False, "sim_time": 0.0}
 
     def step(self, action):
@@ -213,7 +235,7 @@ class Arm6RBallGraspEnv(gym.Env):
         info.update(meter.read())                                  # what the motors did
         obs = self._get_obs()                                      # observe
         reward, terminated, info = self._judge(obs, info)          # judge
-        return obs, reward, terminated, False, info
+        return self._public(obs), reward, terminated, False, info
 
     def compute_reward(self, achieved_goal, desired_goal, info):
         """Vectorised reward (see the class docstring); ``info`` a dict or array of dicts."""
@@ -252,7 +274,14 @@ class Arm6RBallGraspEnv(gym.Env):
         return np.clip(a, -1.0, 1.0)
 
     def _get_obs(self) -> dict:
-        return observe(self.robot, self.task)
+        """Every reading (the state vector always: the reward needs it), the image if asked."""
+        full = observe(self.robot, self.task)
+        if self.obs_mode != "state":
+            full["image"] = self.sim.render(*self.image_size, **self.camera)
+        return full
+
+    def _public(self, full: dict) -> dict:
+        return full if self.obs_mode == "state+rgb" else {k: full[k] for k in self.observation_space.spaces}
 
     def _judge(self, obs: dict, info: dict):
         ball, goal = obs["achieved_goal"].tolist(), obs["desired_goal"].tolist()

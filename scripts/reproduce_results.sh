@@ -17,6 +17,10 @@ for mode in EEDelta JointDelta; do
     --no-progress --json "results/planner_${mode}.json" --force
 done
 
+# The published model on the current physics (it was trained on the 50 ms setpoint physics)
+arm6r eval --env Arm6RBallGraspViaPointDense-v0 --policy models/sac_viapoint_dense.zip --episodes 500 \
+  --seed 100000 --no-progress --json results/published_sac_viapoint_dense_servo_rate.json --force
+
 # The source's cubic-vs-quintic comparison, measured in the physics
 arm6r compare-planners --n 100 --seed 0 --no-progress --json results/compare_planners.json --force \
   | tee results/compare_planners.md

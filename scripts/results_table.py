@@ -26,7 +26,7 @@ def main():
           "IK failures / episode | planning ms / decision | simulated s / episode |")
     print("|---|---:|---:|---:|---:|---:|---:|---:|")
     for mode in ("ViaPoint", "ViaSequence"):
-        for interp in ("cubic", "quintic"):
+        for interp in ("cubic", "quintic", "spline"):
             r = load(f"planner_{mode}_{interp}")
             if r:
                 print(row(f"planner, {mode}, {interp}", r))
@@ -34,9 +34,11 @@ def main():
         r = load(f"planner_{mode}")
         if r:
             print(row(f"planner, {mode}", r))
-    for name, label in (("trained_sac_viapoint_dense", "SAC, ViaPointDense (quintic)"),
-                        ("trained_sac_her_eedelta", "SAC + HER, EEDelta"),
-                        ("trained_sac_her_jointdelta", "SAC + HER, JointDelta")):
+    for name, label in (("published_sac_viapoint_dense_servo_rate",
+                         "published SAC, ViaPointDense (quintic), on the servo-rate physics"),
+                        ("trained_sac_viapoint_dense", "SAC, ViaPointDense (quintic), trained and evaluated at 50 ms"),
+                        ("trained_sac_her_eedelta", "SAC + HER, EEDelta, 50 ms physics"),
+                        ("trained_sac_her_jointdelta", "SAC + HER, JointDelta, 50 ms physics")):
         r = load(name)
         if r:
             print(row(label, r))

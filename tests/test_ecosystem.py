@@ -144,3 +144,27 @@ def test_urdf_export_loads_in_a_fresh_pybullet_and_matches_the_dh_frames(tmp_pat
     assert info[8] < arm.limits[1, 0] and info[9] > arm.limits[1, 1]     # stops just past the limits
     assert client.getDynamicsInfo(body, arm_joints[1])[0] > 0
     client.disconnect()
+
+
+@pytest.mark.parametrize("obs_mode", ["rgb", "state+rgb"])
+def test_image_observations_train_with_the_cnn_extractor(obs_mode):
+    from stable_baselines3 import SAC, HerReplayBuffer
+
+    env = gym.make("Arm6RBallGraspEEDelta-v0", obs_mode=obs_mode, image_size=(48, 40))
+    obs, _ = env.reset(seed=0)
+    assert obs["image"].shape == (40, 48, 3) and obs["image"].dtype == np.uint8
+    assert ("observation" in obs) == (obs_mode == "state+rgb") and env.observation_space.contains(obs)
+    # the image is the scene: the red ball shows up, and a moved camera sees another picture
+    red = (obs["image"][..., 0] > 150) & (obs["image"][..., 1] < 80)
+    assert red.any()
+    other = gym.make("Arm6RBallGraspEEDelta-v0", obs_mode=obs_mode, image_size=(48, 40), camera={"yaw": -40.0})
+    assert not np.array_equal(other.reset(seed=0)[0]["image"], obs["image"])
+    model = SAC("MultiInputPolicy", env, learning_starts=110, buffer_size=300, batch_size=8,
+                replay_buffer_class=HerReplayBuffer, replay_buffer_kwargs={"n_sampled_goal": 2})
+    model.learn(120)
+    assert type(model.actor.features_extractor).__name__ == "CombinedExtractor"
+    assert "image" in model.actor.features_extractor.extractors
+    with pytest.raises(TypeError, match="zoom"):
+        gym.make("Arm6RBallGraspEEDelta-v0", obs_mode="rgb", camera={"zoom": 2})
+    with pytest.raises(ValueError, match="obs_mode"):
+        gym.make("Arm6RBallGraspEEDelta-v0", obs_mode="depth")

@@ -284,7 +284,8 @@ def test_make_step_close_cycles_leak_nothing():
         env.close()                               # twice is harmless
     gc.collect()
     grown = (proc.memory_info().rss - rss0) / 2**20
-    assert _open_connections() == base_conn, "a PyBullet connection stayed open"
+    # <=: under xdist another module's fixture may close its own worlds meanwhile
+    assert _open_connections() <= base_conn, "a PyBullet connection stayed open"
     assert grown < 20, f"RSS grew {grown:.1f} MB over 200 cycles"
 
 

@@ -201,3 +201,10 @@ def test_low_level_ramp_lowers_torque_steps(mode):
         steps[ramp] = float(np.mean(peaks))
         env.close()
     assert steps[True] < 0.5 * steps[False], steps
+
+
+def test_readme_observation_table_is_generated_from_the_same_table():
+    from pathlib import Path
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    assert observation.markdown_table() in readme
