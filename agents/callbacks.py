@@ -86,8 +86,11 @@ class ResumableEval(EvalCallback):
 
     def _init_callback(self) -> None:
         super()._init_callback()
+        self.ik_failures: list[float] = []
         if self.final_log.exists():
             with np.load(self.final_log) as data:
+                if "ik_failures_per_episode" in data:
+                    self.ik_failures = data["ik_failures_per_episode"].tolist()
                 self.evaluations_timesteps = data["timesteps"].tolist()
                 self.evaluations_results = data["results"].tolist()
                 self.evaluations_length = data["ep_lengths"].tolist()
@@ -98,9 +101,22 @@ class ResumableEval(EvalCallback):
         self._tmp_log = self.final_log.with_name(".evaluations.tmp")
         self.log_path = str(self._tmp_log)             # np.savez adds .npz
 
+    def _log_success_callback(self, locals_, globals_) -> None:
+        super()._log_success_callback(locals_, globals_)
+        self._ik_failures += int(bool(locals_["info"].get("ik_failed", False)))
+        self._episodes += int(bool(locals_["done"]))
+
     def _on_step(self) -> bool:
+        evaluating = self.eval_freq > 0 and self.n_calls % self.eval_freq == 0
+        self._ik_failures = self._episodes = 0
         go_on = super()._on_step()
         written = self._tmp_log.with_suffix(".tmp.npz")
+        if evaluating and written.exists():
+            # IK failures per evaluation episode, beside SB3's arrays (the sweep's study reads it)
+            self.ik_failures.append(self._ik_failures / max(self._episodes, 1))
+            with np.load(written) as data:
+                arrays = dict(data)
+            np.savez(written, **arrays, ik_failures_per_episode=np.array(self.ik_failures))
         if written.exists():
             with open(written, "rb+") as f:
                 os.fsync(f.fileno())

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["load_curve", "plot_learning_curves"]
+__all__ = ["load_curve", "plot_learning_curves", "plot_study"]
 
 
 def load_curve(run: str | Path) -> dict:
@@ -20,19 +20,22 @@ def load_curve(run: str | Path) -> dict:
     data = np.load(ev)
     steps = data["timesteps"].astype(float)
     success = data["successes"].mean(axis=1) if "successes" in data and data["successes"].size else np.zeros(len(steps))
+    ik = data["ik_failures_per_episode"] if "ik_failures_per_episode" in data else np.zeros(0)
     # wall time at each evaluation, interpolated from SB3's progress.csv (time_elapsed per log line)
     t_steps, t_wall = [0.0], [0.0]
-    with open(run / "progress.csv") as f:
-        for row in csv.DictReader(f):
-            if row.get("time/total_timesteps") and row.get("time/time_elapsed"):
-                t_steps.append(float(row["time/total_timesteps"]))
-                t_wall.append(float(row["time/time_elapsed"]))
+    if (run / "progress.csv").exists():
+        with open(run / "progress.csv") as f:
+            for row in csv.DictReader(f):
+                if row.get("time/total_timesteps") and row.get("time/time_elapsed"):
+                    t_steps.append(float(row["time/total_timesteps"]))
+                    t_wall.append(float(row["time/time_elapsed"]))
     wall = np.interp(steps, t_steps, t_wall)
     config = (run / "config.yml").read_text() if (run / "config.yml").exists() else ""
     env_id = next((line.split(":", 1)[1].strip() for line in config.splitlines() if line.startswith("env_id:")), "")
     algo = next((line.split(":", 1)[1].strip() for line in config.splitlines() if line.startswith("algo:")), "")
     label = f"{algo.upper()} {env_id}".strip()
-    return {"steps": steps, "success": success, "wall": wall, "label": f"{label} [{run.name}]" if label else run.name}
+    return {"steps": steps, "success": success, "wall": wall, "ik_failures": ik,
+            "label": f"{label} [{run.name}]" if label else run.name}
 
 
 def plot_learning_curves(runs: list[str | Path], out: str | Path) -> Path:
@@ -50,6 +53,54 @@ def plot_learning_curves(runs: list[str | Path], out: str | Path) -> Path:
     a.set_xlabel("agent decisions (environment steps)")
     b.set_xlabel("wall time (min), one core")
     a.set_ylabel("evaluation success rate (%)")
+    for ax in (a, b):
+        ax.grid(alpha=0.3)
+        ax.set_ylim(-2, 102)
+    a.legend(fontsize=8, loc="upper left")
+    return save_figure(fig, out)
+
+
+def _band(curves: list[tuple[np.ndarray, np.ndarray]], grid: np.ndarray):
+    """Mean and 95% t-band across seeds of step curves (x, y) on a common grid (each curve
+    holds its last value after its end)."""
+    from scipy import stats
+
+    Y = np.array([np.interp(grid, x, y) for x, y in curves])
+    mean = Y.mean(axis=0)
+    if len(Y) < 2:
+        return mean, mean, mean
+    half = stats.t.ppf(0.975, len(Y) - 1) * Y.std(axis=0, ddof=1) / np.sqrt(len(Y))
+    return mean, np.clip(mean - half, 0, 1), np.clip(mean + half, 0, 1)
+
+
+def plot_study(study_dir: str | Path, out: str | Path) -> Path:
+    """A sweep's curves: success against decisions and against wall time, each configuration's
+    mean across seeds with its 95% band (``DIR/study.json`` names the run folders)."""
+    import json
+
+    from arm6r_gym.plotting import pyplot, save_figure
+
+    study_dir = Path(study_dir)
+    study = json.loads((study_dir / "study.json").read_text())
+    plt = pyplot()
+    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
+    for k, c in enumerate(study["configurations"]):
+        runs = [study_dir / "runs" / f"{c['algo']}_{c['env_id']}_s{seed}" for seed in c["seeds"]]
+        curves = [load_curve(r) for r in runs if (r / "eval" / "evaluations.npz").exists()]
+        if not curves:
+            continue
+        label = f"{c['algo'].upper()} {c['env_id']} ({len(curves)} seeds)"
+        for ax, key in ((a, "steps"), (b, "wall")):
+            xs = [np.concatenate([[0.0], cv[key]]) for cv in curves]
+            ys = [np.concatenate([[0.0], cv["success"]]) for cv in curves]
+            grid = np.linspace(0, max(x[-1] for x in xs), 200)
+            mean, lo, hi = _band(list(zip(xs, ys)), grid)
+            scale = 1 / 60 if key == "wall" else 1
+            ax.plot(grid * scale, 100 * mean, color=f"C{k}", label=label)
+            ax.fill_between(grid * scale, 100 * lo, 100 * hi, color=f"C{k}", alpha=0.2)
+    a.set_xlabel("agent decisions (environment steps)")
+    b.set_xlabel("wall time (min), one core per run")
+    a.set_ylabel("evaluation success rate (%), mean and 95% band")
     for ax in (a, b):
         ax.grid(alpha=0.3)
         ax.set_ylim(-2, 102)

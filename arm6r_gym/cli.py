@@ -74,8 +74,13 @@ def cmd_plot(args: argparse.Namespace) -> int:
     if args.what == "curves":
         from arm6r_gym.agents.curves import plot_learning_curves
 
+        if args.study:
+            from arm6r_gym.agents.curves import plot_study
+
+            print(f"wrote {plot_study(args.study, args.out)}")
+            return 0
         if not args.runs:
-            raise ValueError("plot curves needs --runs RUN_FOLDER [RUN_FOLDER ...]")
+            raise ValueError("plot curves needs --runs RUN_FOLDER [RUN_FOLDER ...] or --study SWEEP_FOLDER")
         print(f"wrote {plot_learning_curves(args.runs, args.out)}")
         return 0
     sc = scenario_from_yaml(args.via) if args.via else scenario_from_seed(args.seed)
@@ -116,6 +121,18 @@ def cmd_gui(args: argparse.Namespace) -> int:
 
     return run_gui(robot_config=args.robot_config, control_period=args.control_period,
                    exit_after=args.exit_after, screenshot=args.screenshot, ball_seed=args.seed)
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    import json
+
+    from arm6r_gym.agents.sweep import format_study, run_sweep
+
+    study = run_sweep(args.spec, args.out, address=args.address, resume=args.resume,
+                      max_concurrent=args.max_concurrent)
+    print(format_study(study))
+    print(json.dumps({"study": f"{args.out}/study.json", "wall_time_s": round(study["wall_time_s"], 1)}))
+    return 0
 
 
 def cmd_urdf(args: argparse.Namespace) -> int:
@@ -229,6 +246,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("what", choices=["trajectory", "curves"], help="trajectory: joint angle/velocity/"
                    "acceleration, cubic beside quintic; curves: learning curves of run folders")
     p.add_argument("--runs", nargs="*", default=[], help="run folders (for curves)")
+    p.add_argument("--study", default=None, metavar="SWEEP_FOLDER",
+                   help="for curves: a sweep's configurations, mean across seeds with 95%% bands")
     p.add_argument("--out", required=True, help="PNG file to write")
     p.add_argument("--joint", type=int, default=3, help="joint to plot (1-6)")
     p.add_argument("--via", default=None, metavar="YAML",
@@ -256,6 +275,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="ball position seed")
     p.add_argument("--force", action="store_true", help="overwrite an existing file")
     p.set_defaults(func=cmd_demo)
+
+    p = sub.add_parser("sweep", help="many training runs on Ray Tune (embedded on 127.0.0.1, or a cluster)",
+                       formatter_class=fmt)
+    p.add_argument("spec", help="sweep spec YAML: envs, algos, seeds, timesteps, max_minutes, hp, env_kwargs")
+    p.add_argument("--out", required=True, help="sweep folder: runs/, study.json, study.md")
+    p.add_argument("--address", default=None, help="join an existing Ray cluster (ray start --head ...)")
+    p.add_argument("--resume", action="store_true", help="continue a sweep: finished trials are not rerun")
+    p.add_argument("--max-concurrent", type=_positive_int, default=None,
+                   help="trials at once, one CPU each (default: as many as cores)")
+    p.set_defaults(func=cmd_sweep)
 
     p = sub.add_parser("urdf", help="export the URDF generated from a robot config (ROS, MoveIt, other simulators)",
                        formatter_class=fmt)

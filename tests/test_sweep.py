@@ -1,0 +1,136 @@
+"""`arm6r sweep` on Ray Tune: an embedded instance on 127.0.0.1, a head started here on
+127.0.0.1 and stopped by its PID, a killed sweep resumed, study.json against the run folders."""
+
+from __future__ import annotations
+
+import glob
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+pytest.importorskip("ray")
+pytestmark = [pytest.mark.timeout(600),
+              pytest.mark.filterwarnings("ignore::DeprecationWarning", "ignore::FutureWarning")]
+
+TINY_HP = {"learning_starts": 12, "eval_freq": 20, "eval_episodes": 1, "buffer_size": 1000, "batch_size": 16,
+           "policy_kwargs": {"net_arch": [16]}}
+
+
+def _spec(tmp_path: Path, **overrides) -> Path:
+    spec = {"envs": ["Arm6RBallGraspViaPoint-v0"], "algos": ["sac"], "seeds": [1, 2], "timesteps": 60,
+            "checkpoint_freq": 20, "hp": TINY_HP, **overrides}
+    path = tmp_path / "spec.yml"
+    path.write_text(yaml.safe_dump(spec))
+    return path
+
+
+def _sweep(*args, cwd, timeout=300, **kw):
+    return subprocess.run([sys.executable, "-m", "arm6r_gym.cli", "sweep", *map(str, args)], cwd=cwd,
+                          capture_output=True, text=True, timeout=timeout, **kw)
+
+
+def test_embedded_sweep_aggregates_run_folders_and_reports_a_failing_trial(tmp_path):
+    # EEDelta episodes last 100 steps: HER cannot sample at learning_starts=12, so its trials fail
+    spec = _spec(tmp_path, envs=["Arm6RBallGraspViaPoint-v0", "Arm6RBallGraspEEDelta-v0"])
+    r = _sweep(spec, "--out", tmp_path / "out", "--max-concurrent", 2, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert r.stdout.startswith("| configuration |"), "stdout holds the result table"
+    assert "trials finished" in r.stderr
+    study = json.loads((tmp_path / "out" / "study.json").read_text())
+    ok, failed = study["configurations"]
+    for seed in ("1", "2"):                       # independent truth: the run folders' own files
+        with np.load(tmp_path / "out" / "runs" / f"sac_Arm6RBallGraspViaPoint-v0_s{seed}" / "eval" /
+                     "evaluations.npz") as d:
+            assert ok["final_success_per_seed"][seed] == pytest.approx(float(d["successes"][-1].mean()))
+            assert ok["per_seed"][seed]["timesteps"] == d["timesteps"].tolist() == [20, 40, 60]
+    assert ok["final_success_mean"] == pytest.approx(np.mean(list(ok["final_success_per_seed"].values())))
+    assert ok["ik_failures_per_episode"] is not None and not ok["errors"]
+    assert set(failed["errors"]) == {"1", "2"} and "learning_starts" in failed["errors"]["1"]
+    assert "learning_starts" in (tmp_path / "out" / "study.md").read_text()
+    from arm6r_gym import cli
+
+    assert cli.main(["plot", "curves", "--study", str(tmp_path / "out"), "--out", str(tmp_path / "c.png")]) == 0
+    assert (tmp_path / "c.png").stat().st_size > 10_000
+
+
+def test_killed_sweep_resumes_and_never_reruns_finished_trials(tmp_path):
+    spec = _spec(tmp_path, timesteps=400, seeds=[1])
+    out = tmp_path / "out"
+    p = subprocess.Popen([sys.executable, "-m", "arm6r_gym.cli", "sweep", str(spec), "--out", str(out)],
+                         cwd=tmp_path, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    t0 = time.time()
+    while time.time() - t0 < 200 and not glob.glob(str(out / "runs" / "*" / "checkpoints" / "model_40_steps.zip")):
+        time.sleep(0.2)
+    os.killpg(p.pid, signal.SIGKILL)                  # the driver and the Ray processes it started
+    p.wait()
+    run = out / "runs" / "sac_Arm6RBallGraspViaPoint-v0_s1"
+    assert not (run / "summary.json").exists(), "killed before the end"
+    assert _sweep(spec, "--out", out, cwd=tmp_path).returncode == 2, "an existing sweep needs --resume"
+    r = _sweep(spec, "--out", out, "--resume", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert json.loads((run / "summary.json").read_text())["timesteps"] == 400
+    assert len((run / "command.txt").read_text().splitlines()) == 2, "resumed, not restarted"
+    mtime = (run / "summary.json").stat().st_mtime
+    r = _sweep(spec, "--out", out, "--resume", cwd=tmp_path)
+    assert r.returncode == 0 and "1 already done" in r.stderr
+    assert (run / "summary.json").stat().st_mtime == mtime, "a finished trial is not rerun"
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_sweep_joins_a_ray_head_on_loopback(tmp_path):
+    port = _free_port()
+    ray_bin = Path(sys.executable).with_name("ray")
+    head = subprocess.Popen([str(ray_bin), "start", "--head", "--node-ip-address=127.0.0.1", "--port", str(port),
+                             "--num-cpus", "2", "--disable-usage-stats", "--block"],
+                            start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        env = {**os.environ, "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER": "0"}
+        for _ in range(60):                              # wait for the head's GCS port
+            with socket.socket() as s:
+                if s.connect_ex(("127.0.0.1", port)) == 0:
+                    break
+            time.sleep(0.5)
+        r = _sweep(_spec(tmp_path), "--out", tmp_path / "out", "--address", f"127.0.0.1:{port}", cwd=tmp_path,
+                   env=env)
+        assert r.returncode == 0, r.stderr[-3000:]
+        study = json.loads((tmp_path / "out" / "study.json").read_text())
+        assert len(study["configurations"][0]["final_success_per_seed"]) == 2
+    finally:                                             # stop the head by its process group, never `ray stop`
+        os.killpg(head.pid, signal.SIGTERM)
+        try:
+            head.wait(20)
+        except subprocess.TimeoutExpired:
+            os.killpg(head.pid, signal.SIGKILL)
+            head.wait(10)
+
+
+@pytest.mark.parametrize("change,message", [
+    ({"envs": ["Arm6RBallGraspViaPiont-v0"]}, "did you mean"), ({"algos": ["dqn"]}, "unknown algorithm"),
+    ({"seeds": []}, "non-empty list"), ({"timesteps": -5}, "positive integer"), ({"lr": 3}, "unknown"),
+])
+def test_bad_sweep_specs_are_refused_before_ray_starts(tmp_path, change, message):
+    from arm6r_gym.agents.sweep import load_spec
+
+    with pytest.raises(ValueError, match=message):
+        load_spec(_spec(tmp_path, **change))
+
+
+def test_ray_stays_out_of_the_core_import():
+    code = ("import sys, gymnasium as gym, arm6r_gym; gym.make('Arm6RBallGraspViaPoint-v0').reset(seed=0); "
+            "import arm6r_gym.agents.sweep; print('ray' in sys.modules)")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert r.stdout.strip() == "False", r.stderr
