@@ -40,7 +40,7 @@ def load_curve(run: str | Path) -> dict:
 
 def plot_learning_curves(runs: list[str | Path], out: str | Path) -> Path:
     """Two panels: success rate against agent decisions (log scale) and against wall minutes."""
-    from arm6r_gym.plotting import pyplot, save_figure
+    from arm6r_gym.plotting import pyplot
 
     plt = pyplot()
 
@@ -50,9 +50,16 @@ def plot_learning_curves(runs: list[str | Path], out: str | Path) -> Path:
         a.plot(np.maximum(c["steps"], 1), 100 * c["success"], marker=".", label=c["label"])
         b.plot(c["wall"] / 60, 100 * c["success"], marker=".", label=c["label"])
     a.set_xscale("log")
+    return _finish(fig, a, b, out, "one core", "evaluation success rate (%)")
+
+
+def _finish(fig, a, b, out, wall_note: str, ylabel: str) -> Path:
+    """Axis labels, grid, limits and legend of the two success panels, then save."""
+    from arm6r_gym.plotting import save_figure
+
     a.set_xlabel("agent decisions (environment steps)")
-    b.set_xlabel("wall time (min), one core")
-    a.set_ylabel("evaluation success rate (%)")
+    b.set_xlabel(f"wall time (min), {wall_note}")
+    a.set_ylabel(ylabel)
     for ax in (a, b):
         ax.grid(alpha=0.3)
         ax.set_ylim(-2, 102)
@@ -78,7 +85,7 @@ def plot_study(study_dir: str | Path, out: str | Path) -> Path:
     mean across seeds with its 95% band (``DIR/study.json`` names the run folders)."""
     import json
 
-    from arm6r_gym.plotting import pyplot, save_figure
+    from arm6r_gym.plotting import pyplot
 
     study_dir = Path(study_dir)
     study = json.loads((study_dir / "study.json").read_text())
@@ -98,11 +105,4 @@ def plot_study(study_dir: str | Path, out: str | Path) -> Path:
             scale = 1 / 60 if key == "wall" else 1
             ax.plot(grid * scale, 100 * mean, color=f"C{k}", label=label)
             ax.fill_between(grid * scale, 100 * lo, 100 * hi, color=f"C{k}", alpha=0.2)
-    a.set_xlabel("agent decisions (environment steps)")
-    b.set_xlabel("wall time (min), one core per run")
-    a.set_ylabel("evaluation success rate (%), mean and 95% band")
-    for ax in (a, b):
-        ax.grid(alpha=0.3)
-        ax.set_ylim(-2, 102)
-    a.legend(fontsize=8, loc="upper left")
-    return save_figure(fig, out)
+    return _finish(fig, a, b, out, "one core per run", "evaluation success rate (%), mean and 95% band")
