@@ -13,7 +13,8 @@ A spec is a YAML mapping::
 
 The grid is envs × algos × seeds. Each trial is one run folder ``DIR/runs/ALGO_ENV_sSEED``
 exactly as ``arm6r train`` makes it. ``--resume`` skips finished trials (their summary says
-they reached ``timesteps``) and resumes the others from their checkpoints. A trial that fails
+they reached ``timesteps`` or used their ``max_minutes``) and resumes the others from their
+checkpoints. A trial that fails
 is reported with its error; the others go on. Afterwards ``DIR/study.json`` and
 ``DIR/study.md`` aggregate the run folders (see :func:`aggregate`).
 
@@ -115,15 +116,19 @@ def _trial_args(trial: Trial, spec: SweepSpec, out: Path, resume: bool):
                      interpolation=(spec.env_kwargs or {}).get("interpolation", "quintic"))
 
 
-def trial_state(run: Path, timesteps: int) -> str:
-    """"done" (reached timesteps), "partial" (has checkpoints) or "new"."""
+def trial_state(run: Path, timesteps: int, max_minutes: float | None = None) -> str:
+    """"done" (reached timesteps, or used its whole wall-clock budget), "partial" (has
+    checkpoints) or "new"."""
     summary = run / "summary.json"
     if summary.exists():
         try:
-            if json.loads(summary.read_text()).get("timesteps", 0) >= timesteps:
-                return "done"
+            s = json.loads(summary.read_text())
         except json.JSONDecodeError:
-            pass
+            s = {}
+        if s.get("timesteps", 0) >= timesteps:
+            return "done"
+        if max_minutes and s.get("wall_time_s", 0.0) >= 0.99 * 60.0 * max_minutes:
+            return "done"
     if (run / "config.yml").exists() and any((run / "checkpoints").glob("model_*_steps.zip")):
         return "partial"
     return "new"
@@ -140,7 +145,7 @@ def _run_trial(config: dict) -> None:
     spec = SweepSpec(**config["spec"])
     out = Path(config["out"])
     run = out / "runs" / trial.name
-    state = trial_state(run, spec.timesteps)
+    state = trial_state(run, spec.timesteps, spec.max_minutes)
     if state == "done":
         tune.report({"timesteps": spec.timesteps, "skipped": 1})
         return
@@ -179,7 +184,7 @@ def run_sweep(spec_path: str | Path, out: str | Path, address: str | None = None
     out.mkdir(parents=True, exist_ok=True)
     atomic_write_text(out / "spec.yml", Path(spec_path).read_text())
     trials = spec.trials()
-    todo = [t for t in trials if trial_state(out / "runs" / t.name, spec.timesteps) != "done"]
+    todo = [t for t in trials if trial_state(out / "runs" / t.name, spec.timesteps, spec.max_minutes) != "done"]
     print(f"arm6r sweep: {len(trials)} trials, {len(trials) - len(todo)} already done", file=sys.stderr)
     t0 = time.perf_counter()
     if todo:
@@ -254,14 +259,14 @@ def run_summary(run: Path) -> dict:
 
 
 def _ci95(values: list[float]) -> list[float] | None:
-    """95% t-interval of the mean across seeds (None for fewer than two)."""
+    """95% t-interval of the mean success across seeds, within [0, 1] (None for fewer than two)."""
     if len(values) < 2:
         return None
     from scipy import stats
 
     m, sd, n = float(np.mean(values)), float(np.std(values, ddof=1)), len(values)
     half = float(stats.t.ppf(0.975, n - 1)) * sd / math.sqrt(n)
-    return [m - half, m + half]
+    return [max(0.0, m - half), min(1.0, m + half)]
 
 
 def aggregate(out: str | Path, spec: SweepSpec) -> dict:

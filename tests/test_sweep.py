@@ -134,3 +134,17 @@ def test_ray_stays_out_of_the_core_import():
             "import arm6r_gym.agents.sweep; print('ray' in sys.modules)")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert r.stdout.strip() == "False", r.stderr
+
+
+def test_a_trial_that_used_its_wall_clock_budget_is_done(tmp_path):
+    from arm6r_gym.agents.sweep import trial_state
+
+    run = tmp_path / "run"
+    (run / "checkpoints").mkdir(parents=True)
+    (run / "config.yml").write_text("x")
+    (run / "checkpoints" / "model_20_steps.zip").write_text("x")
+    assert trial_state(run, 100) == "partial"
+    (run / "summary.json").write_text(json.dumps({"timesteps": 40, "wall_time_s": 60.2}))
+    assert trial_state(run, 100, max_minutes=1.0) == "done", "stopped by its budget: not resumed"
+    assert trial_state(run, 100, max_minutes=2.0) == "partial"
+    assert trial_state(run, 40) == "done"
