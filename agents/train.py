@@ -154,7 +154,7 @@ def _run_folder(args: TrainArgs) -> Path:
     return Path(args.out or f"runs/{args.algo}_{args.env}_s{args.seed}")
 
 
-def _resolve_hyperparams(args: TrainArgs, cls) -> tuple[dict, str]:
+def _resolve_hyperparams(args: TrainArgs, cls) -> dict:
     """The run's hyperparameters, checked, before anything is written: from the YAML (plus
     ``--hp``) for a new run, from the run folder's own config.yml for a resume."""
     run = _run_folder(args)
@@ -186,7 +186,7 @@ def _resolve_hyperparams(args: TrainArgs, cls) -> tuple[dict, str]:
         raise ValueError(f"{source}: n_timesteps must be a positive integer, got {short(hp.get('n_timesteps'))}")
     if not isinstance(hp.get("env_kwargs", {}), dict):
         raise ValueError(f"{source}: env_kwargs must be a mapping, got {short(hp.get('env_kwargs'))}")
-    return hp, source
+    return hp
 
 
 def _prepare_run_dir(args: TrainArgs) -> Path:
@@ -309,7 +309,7 @@ def train(args: TrainArgs, argv: list[str] | None = None) -> Path:
 
     check_env_id(args.env)
     cls = algo_class(args.algo)
-    hp, _ = _resolve_hyperparams(args, cls)
+    hp = _resolve_hyperparams(args, cls)
     run = _prepare_run_dir(args)
     torch.set_num_threads(args.threads)
     env_kwargs = {"interpolation": args.interpolation, **hp.get("env_kwargs", {})}

@@ -55,11 +55,11 @@ def _failed(err: UnreachablePose, planning_time: float = 0.0) -> dict:
             "peak_joint_jerk": 0.0, "tracking_error": 0.0}
 
 
-def _plan(robot: Robot, poses, durations, via_rule: str):
+def _plan(robot: Robot, poses, durations, via_rule: str, q_start=None):
     """(Motion, None) or (None, info of the failure): IK + planning, nothing moves."""
     t0 = time.perf_counter()
     try:
-        return robot.plan_through(poses, durations, via_rule=via_rule), None
+        return robot.plan_through(poses, durations, via_rule=via_rule, q_start=q_start), None
     except UnreachablePose as err:
         return None, _failed(err, time.perf_counter() - t0)
 
@@ -210,7 +210,7 @@ If any via-point or the lift pose has no IK solution, nothing moves (`ik_failed`
             return failure
         # the lift is planned from the grasp's joints before anything moves: an unreachable
         # lift fails the decision without a half-executed grasp
-        lift_motion, failure = _plan_from(robot, [lift], [self.lift_time], motion.q_via[-1])
+        lift_motion, failure = _plan(robot, [lift], [self.lift_time], "rest", q_start=motion.q_via[-1])
         if failure:
             failure["planning_time"] += motion.planning_time
             return failure
@@ -225,14 +225,6 @@ If any via-point or the lift pose has no IK solution, nothing moves (`ik_failed`
         for key in ("peak_joint_velocity", "peak_joint_acceleration", "peak_joint_jerk"):
             info[key] = max(info[key], lifted[key])
         return info
-
-
-def _plan_from(robot: Robot, poses, durations, q_start):
-    t0 = time.perf_counter()
-    try:
-        return robot.plan_through(poses, durations, via_rule="rest", q_start=q_start), None
-    except UnreachablePose as err:
-        return None, _failed(err, time.perf_counter() - t0)
 
 
 def _replan_from_here(robot: Robot, motion: Motion) -> Motion:

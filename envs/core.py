@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 import math
 import os
 import sys
@@ -281,7 +282,10 @@ class Arm6RBallGraspEnv(gym.Env):
         return full
 
     def _public(self, full: dict) -> dict:
-        return full if self.obs_mode == "state+rgb" else {k: full[k] for k in self.observation_space.spaces}
+        """What the agent sees: all of it, except the state vector in obs_mode "rgb"."""
+        if self.obs_mode != "rgb":
+            return full
+        return {k: v for k, v in full.items() if k != "observation"}
 
     def _judge(self, obs: dict, info: dict):
         ball, goal = obs["achieved_goal"].tolist(), obs["desired_goal"].tolist()
@@ -362,8 +366,6 @@ def _mode_kwargs(action_mode: str, explicit: dict | None, **shortcuts) -> dict:
             if name in kwargs:
                 raise TypeError(f"{name} given both directly and in action_mode_kwargs")
             kwargs[name] = value
-    import inspect
-
     params = inspect.signature(ACTION_MODES[action_mode].__init__).parameters
     for name in kwargs:
         if name not in params or name == "self":

@@ -26,13 +26,13 @@ def _via_sequence_episode(method: str, seed: int = 3, **kwargs):
     action, _ = PlannerPolicy(env).predict(obs)
     _, durations = base.action_mode.decode(action)
     setpoints = []
-    control = base.sim._fast["setJointMotorControlArray"]
+    control = base.sim._control
 
-    def spy(*args, **kw):                       # every setpoint the motors receive
+    def spy(*args, **kw):                       # every setpoint the arm's motors receive
         setpoints.append(kw["targetPositions"])
         return control(*args, **kw)
 
-    base.sim._fast["setJointMotorControlArray"] = spy
+    base.sim._control = spy
     with base.sim.recording() as rec:
         _, _, _, _, info = env.step(action)
     env.close()
@@ -69,8 +69,10 @@ def test_the_50ms_staircase_is_still_available_for_comparison():
     assert coarse["max_torque_step"] > 1.0                          # the staircase shakes the arm
 
 
-def test_info_reports_what_the_motors_did_and_agrees_with_a_recording():
-    env = gym.make("Arm6RBallGraspViaPoint-v0")
+@pytest.mark.parametrize("mode", ["ViaPoint", "ViaSequence", "EEDelta"])
+def test_info_reports_what_the_motors_did_and_agrees_with_a_recording(mode):
+    # ViaSequence executes two motions (path, lift) and holds between them: info covers all of it
+    env = gym.make(f"Arm6RBallGrasp{mode}-v0")
     base = env.unwrapped
     obs, _ = env.reset(seed=5)
     action, _ = PlannerPolicy(env).predict(obs)

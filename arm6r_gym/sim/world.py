@@ -86,6 +86,21 @@ class TorqueMeter:
     def read(self) -> dict:
         return {"peak_torque": self.peak, "peak_torque_step": self.peak_step, "work": self.work}
 
+    @contextlib.contextmanager
+    def window(self):
+        """A window inside the current one: yields a dict that holds the window's readings
+        when the block ends; the outer window keeps counting through it."""
+        outer = self.read()
+        self.reset()
+        out: dict = {}
+        try:
+            yield out
+        finally:
+            out.update(self.read())
+            self.peak = max(outer["peak_torque"], self.peak)
+            self.peak_step = max(outer["peak_torque_step"], self.peak_step)
+            self.work += outer["work"]
+
 
 class Simulator:
     """Arm, gripper, floor and ball in one PyBullet world.
@@ -175,6 +190,10 @@ class Simulator:
             names[info[1].decode()] = j
             names["link:" + info[12].decode()] = j
         self.joint_ids = [names[n] for n in ARM_JOINTS]
+        #: setpoints for the six arm motors, gains and effort bound once (the stepping path's call)
+        self._control = functools.partial(self._fast["setJointMotorControlArray"], self.robot, self.joint_ids,
+                                          pybullet.POSITION_CONTROL, positionGains=[self.kp] * 6,
+                                          velocityGains=[self.kd] * 6, forces=list(self.arm.max_effort))
         self.finger_ids = [names[n] for n in FINGER_JOINTS]
         self.hand_link = names["link:" + HAND_LINK]
         self.link_ids = [names[f"link:link{i}"] for i in range(1, 7)]
@@ -357,12 +376,8 @@ class Simulator:
         """
         qd = np.zeros(6) if qd is None else qd
         self._q_goal = np.asarray(q, dtype=float).copy()
-        self._fast["setJointMotorControlArray"](
-            self.robot, self.joint_ids, pybullet.POSITION_CONTROL,
-            targetPositions=(self._q_goal + self._bias).tolist(),
-            targetVelocities=np.asarray(qd, dtype=float).tolist(),
-            positionGains=[self.kp] * 6, velocityGains=[self.kd] * 6,
-            forces=list(self.arm.max_effort))
+        self._control(targetPositions=(self._q_goal + self._bias).tolist(),
+                      targetVelocities=np.asarray(qd, dtype=float).tolist())
 
     def set_gripper(self, opening: float) -> None:
         """Drive the fingers towards a gap of ``opening`` m at the configured speed and force."""
@@ -394,9 +409,7 @@ class Simulator:
         step, states_of = fast["stepSimulation"], fast["getJointStates"]
         robot, joints, meter, dt, substeps = self.robot, self.joint_ids, self.meter, self.physics_dt, self.substeps
         if q_targets is not None:
-            control = functools.partial(fast["setJointMotorControlArray"], robot, joints, pybullet.POSITION_CONTROL,
-                                        positionGains=[self.kp] * 6, velocityGains=[self.kd] * 6,
-                                        forces=list(self.arm.max_effort))
+            control = self._control
             q_targets = (np.asarray(q_targets, dtype=float) + self._bias).tolist()
         measured = []
         peak, peak_step, work, last = meter.peak, meter.peak_step, meter.work, meter.last
@@ -486,14 +499,14 @@ class Simulator:
         where the plan will be when the next setpoint arrives (the bias of the integral loop
         is kept from before). Tracking error is measured against the plan at the end of
         every control period. ``settle`` then holds the final setpoint (see :meth:`hold`).
-        The fingers keep their last command. The torque meter covers the whole call."""
+        The fingers keep their last command. The stats' torque figures cover the trajectory
+        (not the settle); the simulator's meter keeps counting through it."""
         every = self.setpoint_substeps
         period = every * self.physics_dt
         n_set = int(np.ceil(traj.duration / period - 1e-9))
         t_set = traj.times[0] + period * np.arange(1, n_set + 1)
         q_set, qd_set, _ = traj.at(t_set)
-        self.meter.reset()
-        with self.recording() if record_torques else contextlib.nullcontext({}) as rec:
+        with self.meter.window() as motors, self.recording() if record_torques else contextlib.nullcontext({}) as rec:
             measured = self._run(n_set * every, q_set, qd_set.tolist(), every=every)
         if n_set:
             self._q_goal = q_set[-1].copy()
@@ -506,7 +519,7 @@ class Simulator:
             sim_time=n_set * period + settle_time,
             rms_tracking_error=float(np.sqrt(np.mean(errors**2))) if n_set else 0.0,
             max_tracking_error=float(np.abs(errors).max()) if n_set else 0.0,
-            torques=torques, qd=qd, **self.meter.read())
+            torques=torques, qd=qd, **motors)
 
     # ------------------------------------------------------------------ rendering
     def camera(self, width: int, height: int, target=(0.35, 0.0, 0.2), distance: float = 1.25,
