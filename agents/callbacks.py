@@ -136,14 +136,16 @@ class _SaveBest(BaseCallback):
 
 
 class WallClockLimit(BaseCallback):
-    """Stop training after ``minutes`` of wall time (from the start of ``learn``)."""
+    """Stop training after ``minutes`` of wall time from the start of ``learn``, less
+    ``spent_s`` seconds already used by the run before it (its demonstrations)."""
 
-    def __init__(self, minutes: float):
+    def __init__(self, minutes: float, spent_s: float = 0.0):
         super().__init__()
         self.minutes = minutes
+        self.spent_s = spent_s
 
     def _on_training_start(self):
-        self.t0 = time.perf_counter()
+        self.t0 = time.perf_counter() - self.spent_s
 
     def _on_step(self) -> bool:
         return (time.perf_counter() - self.t0) < 60.0 * self.minutes

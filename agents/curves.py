@@ -4,6 +4,7 @@ decisions (environment steps) and against wall time."""
 from __future__ import annotations
 
 import csv
+import json
 from pathlib import Path
 
 import numpy as np
@@ -22,13 +23,22 @@ def load_curve(run: str | Path) -> dict:
     success = data["successes"].mean(axis=1) if "successes" in data and data["successes"].size else np.zeros(len(steps))
     ik = data["ik_failures_per_episode"] if "ik_failures_per_episode" in data else np.zeros(0)
     # wall time at each evaluation, interpolated from SB3's progress.csv (time_elapsed per log line)
-    t_steps, t_wall = [0.0], [0.0]
+    # SB3 restarts time_elapsed at each --resume: later calls continue from the last reading
+    # of the earlier one; the demonstrations' seconds (summary.json) come first
+    summary = json.loads((run / "summary.json").read_text()) if (run / "summary.json").exists() else {}
+    start = float(summary.get("demo_time_s", 0.0))
+    t_steps, t_wall = [0.0], [start]
+    offset, last = start, 0.0
     if (run / "progress.csv").exists():
         with open(run / "progress.csv") as f:
             for row in csv.DictReader(f):
                 if row.get("time/total_timesteps") and row.get("time/time_elapsed"):
+                    elapsed = float(row["time/time_elapsed"])
+                    if elapsed < last:
+                        offset += last
+                    last = elapsed
                     t_steps.append(float(row["time/total_timesteps"]))
-                    t_wall.append(float(row["time/time_elapsed"]))
+                    t_wall.append(offset + elapsed)
     wall = np.interp(steps, t_steps, t_wall)
     config = (run / "config.yml").read_text() if (run / "config.yml").exists() else ""
     env_id = next((line.split(":", 1)[1].strip() for line in config.splitlines() if line.startswith("env_id:")), "")

@@ -201,8 +201,14 @@ class _Episode:
         self.ik_failures = 0
         self.sim_time = 0.0
         self.planning = 0.0
+        self.closest = math.inf        # m, hand to ball
+        self.held = False
+        self.lift = -math.inf          # m, highest ball above its spawn
 
     def add(self, reward, info):
+        self.closest = min(self.closest, float(info.get("hand_ball_distance", math.inf)))
+        self.held = self.held or bool(info.get("ball_held", False))
+        self.lift = max(self.lift, float(info.get("ball_lift", -math.inf)))
         self.ret += float(reward)
         self.length += 1
         self.ik_failures += int(bool(info.get("ik_failed", False)))
@@ -236,7 +242,14 @@ class _Stats:
             "ik_failures_per_episode": float(np.mean([e.ik_failures for e in eps])),
             "mean_planning_time_s": sum(e.planning for e in eps) / max(decisions, 1),
             "wall_time_s": wall, "sim_time_s": float(sum(e.sim_time for e in eps)),
+            "stages": {name: float(np.mean([passed(e) for e in eps])) for name, passed in STAGES.items()},
         }
+
+
+#: The stages of a grasp, each a test of one episode: the hand came within 2 cm of the ball,
+#: both pads touched it, it rose 5 cm (success needs 10 cm ± 3 cm).
+STAGES = {"reached": lambda e: e.closest <= 0.02, "held": lambda e: e.held,
+          "lifted": lambda e: e.lift >= 0.05}
 
 
 def format_report(r: dict) -> str:
@@ -248,6 +261,7 @@ def format_report(r: dict) -> str:
         ("mean return", f"{r['mean_return']:.3f}"),
         ("mean episode length (agent decisions)", f"{r['mean_length']:.2f}"),
         ("IK failures per episode", f"{r['ik_failures_per_episode']:.3f}"),
+        ("reached / held / lifted 5 cm", " / ".join(f"{100 * r['stages'][k]:.0f}%" for k in STAGES)),
         ("mean planning time per decision", f"{1e3 * r['mean_planning_time_s']:.3f} ms"),
         ("simulated time", f"{r['sim_time_s']:.1f} s"),
         ("wall time", f"{r['wall_time_s']:.1f} s"),

@@ -72,7 +72,9 @@ class SweepSpec:
     checkpoint_freq: int = 10_000
 
     def trials(self) -> list[Trial]:
-        return [Trial(e, a, int(s)) for e, a, s in itertools.product(self.envs, self.algos, self.seeds)]
+        """Seed-major: every configuration's first seed runs before any second seed, so a
+        sweep stopped part-way has covered every configuration."""
+        return [Trial(e, a, int(s)) for s, e, a in itertools.product(self.seeds, self.envs, self.algos)]
 
 
 def load_spec(path: str | Path) -> SweepSpec:

@@ -42,7 +42,7 @@ __all__ = ["ALGOS", "TrainArgs", "check_env_id", "load_hyperparams", "make_env",
 
 ALGOS = ("ppo", "sac", "td3", "tqc")
 _TRAINER_KEYS = {"n_timesteps", "n_envs", "vec_env", "her", "env_kwargs", "eval_freq",
-                 "eval_episodes", "max_minutes", "env_id", "algo"}
+                 "eval_episodes", "max_minutes", "env_id", "algo", "demos"}
 
 
 def check_env_id(env_id: str) -> str:
@@ -186,7 +186,41 @@ def _resolve_hyperparams(args: TrainArgs, cls) -> dict:
         raise ValueError(f"{source}: n_timesteps must be a positive integer, got {short(hp.get('n_timesteps'))}")
     if not isinstance(hp.get("env_kwargs", {}), dict):
         raise ValueError(f"{source}: env_kwargs must be a mapping, got {short(hp.get('env_kwargs'))}")
+    demos = hp.get("demos", 0)
+    if isinstance(demos, bool) or not isinstance(demos, int) or not 0 <= demos <= 10_000:
+        raise ValueError(f"{source}: demos must be an integer in [0, 10000], got {short(demos)}")
+    if demos and args.algo == "ppo":
+        raise ValueError(f"{source}: demos fill a replay buffer: they need sac, td3 or tqc, not ppo")
     return hp
+
+
+def add_demonstrations(model, env, episodes: int) -> int:
+    """Run the planner policy for ``episodes`` whole episodes in the training VecEnv and store
+    its transitions in the model's replay buffer (HER relabels them like any others), as the
+    agent's own would be stored; they do not count as the agent's timesteps. Returns the
+    number of transitions added."""
+    from arm6r_gym.agents.planner import PlannerPolicy
+
+    planner = PlannerPolicy(env)
+    model._last_obs = env.reset()
+    done_episodes, added = 0, 0
+    while done_episodes < episodes:
+        actions, _ = planner.predict(model._last_obs)
+        new_obs, rewards, dones, infos = env.step(actions)
+        model._store_transition(model.replay_buffer, model.policy.scale_action(actions), new_obs, rewards,
+                                dones, infos)
+        added += len(actions)
+        done_episodes += int(np.sum(dones))
+    # learn() resets the env: a demo episode another env of the vector had not finished is
+    # closed in the HER buffer as a truncation (a plain buffer stores each next_obs, so a
+    # partial episode there needs nothing)
+    if hasattr(model.replay_buffer, "truncate_last_trajectory"):
+        import warnings
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            model.replay_buffer.truncate_last_trajectory()
+    return added
 
 
 def _prepare_run_dir(args: TrainArgs) -> Path:
@@ -316,6 +350,7 @@ def train(args: TrainArgs, argv: list[str] | None = None) -> Path:
     n_envs = int(hp.get("n_envs", 1))
     env = _make_vec_env(args.env, n_envs, hp.get("vec_env", "dummy"), args.seed, env_kwargs)
     eval_env = None
+    demo = {}
     try:
         if args.resume:
             model, checkpoint = _load_checkpoint(cls, run, env, args)
@@ -323,6 +358,12 @@ def train(args: TrainArgs, argv: list[str] | None = None) -> Path:
                   f"{hp['n_timesteps']} steps)", file=sys.stderr)
         else:
             model = cls(env=env, seed=args.seed, verbose=0, device=args.device, **_algo_kwargs(hp, env, args.algo))
+            if hp.get("demos"):
+                t_demo = time.perf_counter()
+                n = add_demonstrations(model, env, int(hp["demos"]))
+                demo = {"demo_transitions": n, "demo_time_s": time.perf_counter() - t_demo}
+                print(f"arm6r train: {n} transitions of {hp['demos']} planner episodes in the replay "
+                      "buffer", file=sys.stderr)
         _record_call(run, args, hp, argv if argv is not None else sys.argv)
         eval_env = _make_vec_env(args.env, 1, "dummy", args.seed + 10_000, env_kwargs)
         model.set_logger(Logger(str(run), [AppendingCSV(run / "progress.csv"), StderrTable(args.log_every),
@@ -333,7 +374,7 @@ def train(args: TrainArgs, argv: list[str] | None = None) -> Path:
                           eval_freq=max(1, int(hp.get("eval_freq", 5000)) // n_envs), deterministic=True),
         ]
         if hp.get("max_minutes"):
-            callbacks.append(WallClockLimit(float(hp["max_minutes"])))
+            callbacks.append(WallClockLimit(float(hp["max_minutes"]), demo.get("demo_time_s", 0.0)))
         if args.progress:
             callbacks.append(StderrProgress(int(hp["n_timesteps"])))
         remaining = int(hp["n_timesteps"]) - int(model.num_timesteps)
@@ -344,9 +385,12 @@ def train(args: TrainArgs, argv: list[str] | None = None) -> Path:
         with atomic_path(run / "model.zip", suffix=".zip") as tmp:
             model.save(tmp)
         previous = json.loads((run / "summary.json").read_text()) if (run / "summary.json").exists() else {}
+        # wall time counts the demonstrations too: they are part of what the run cost
         summary = {"env_id": args.env, "algo": args.algo, "timesteps": int(model.num_timesteps),
-                   "wall_time_s": previous.get("wall_time_s", 0.0) + time.perf_counter() - t0,
-                   "seed": args.seed, "resumes": previous.get("resumes", -1) + 1}
+                   "wall_time_s": (previous.get("wall_time_s", 0.0) + time.perf_counter() - t0
+                                   + demo.get("demo_time_s", 0.0)),
+                   "seed": args.seed, "resumes": previous.get("resumes", -1) + 1,
+                   **{k: previous[k] for k in ("demo_transitions", "demo_time_s") if k in previous}, **demo}
         atomic_write_text(run / "summary.json", json.dumps(summary, indent=2) + "\n")
     finally:
         env.close()

@@ -5,7 +5,9 @@ The zoo passes every key it does not know to the algorithm's constructor, so the
 own keys are translated or dropped: ``her`` becomes ``replay_buffer_class: HerReplayBuffer``
 with ``replay_buffer_kwargs``; ``action_noise`` becomes ``noise_type``/``noise_std``;
 ``vec_env``, ``eval_freq``, ``eval_episodes`` and ``max_minutes`` are zoo command-line flags
-(``--vec-env``, ``--eval-freq``, ``--eval-episodes``) or have no zoo twin, and go.
+(``--vec-env``, ``--eval-freq``, ``--eval-episodes``) or have no zoo twin, and go; so does
+``demos`` (planner episodes in the replay buffer before learning): a zoo run learns without
+them.
 
     python -m arm6r_gym.agents.zoo            # rewrite configs/zoo/*.yml
     python -m arm6r_gym.agents.zoo --check    # exit 1 if they are out of date (CI)
@@ -24,7 +26,7 @@ from arm6r_gym.envs import ENV_IDS
 __all__ = ["ZOO_DIR", "render", "to_zoo"]
 
 ZOO_DIR = Path(__file__).resolve().parents[1] / "configs" / "zoo"
-_DROPPED = ("vec_env", "eval_freq", "eval_episodes", "max_minutes")
+_DROPPED = ("vec_env", "eval_freq", "eval_episodes", "max_minutes", "demos")
 _HEADER = ("# RL Baselines3 Zoo hyperparameters for {algo}, one entry per env id. GENERATED from\n"
            "# configs/train/{algo}.yml by `python -m arm6r_gym.agents.zoo`: edit that file, not this one.\n"
            "#   python -m rl_zoo3.train --algo {algo} --env ENV_ID --gym-packages arm6r_gym \\\n"

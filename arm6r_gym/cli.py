@@ -49,6 +49,21 @@ def cmd_train(args: argparse.Namespace) -> int:
     return 0
 
 
+def _mapping(option: str, text: str | None) -> dict:
+    """A YAML/JSON mapping given on the command line ({} for None); ValueError naming the option."""
+    if text is None:
+        return {}
+    import yaml
+
+    try:
+        value = yaml.safe_load(text)
+    except yaml.YAMLError as err:
+        raise ValueError(f"{option}: not YAML/JSON: {str(err).splitlines()[0]}") from None
+    if not isinstance(value, dict):
+        raise ValueError(f"{option} must be a mapping such as '{{reward_type: dense}}', got {text[:80]!r}")
+    return value
+
+
 def cmd_eval(args: argparse.Namespace) -> int:
     from arm6r_gym.agents.evaluate import evaluate, format_report, write_json
     from arm6r_gym.files import check_output
@@ -60,7 +75,7 @@ def cmd_eval(args: argparse.Namespace) -> int:
         check_output(args.video, args.force, (".gif", ".mp4"))
     report = evaluate(args.env, policy=args.policy, episodes=args.episodes, seed=args.seed,
                       interpolation=args.interpolation, n_envs=args.n_envs, video=args.video,
-                      progress=not args.no_progress)
+                      progress=not args.no_progress, env_kwargs=_mapping("--env-kwargs", args.env_kwargs))
     print(format_report(report))
     if args.json:
         write_json(report, args.json)
@@ -239,6 +254,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--n-envs", type=int, default=1, help="parallel environments (SubprocVecEnv)")
     p.add_argument("--json", default=None, metavar="PATH", help="write the results as JSON")
     p.add_argument("--video", default=None, metavar="PATH", help="GIF or MP4 of the first episodes")
+    p.add_argument("--env-kwargs", default=None, metavar="YAML",
+                   help="gym.make keywords as a YAML/JSON mapping, e.g. "
+                        "'{action_mode_kwargs: {unreachable: stay}}'")
     p.add_argument("--force", action="store_true", help="overwrite existing --json/--video files")
     p.set_defaults(func=cmd_eval)
 

@@ -18,7 +18,8 @@ from arm6r_gym.envs.robot import Motion, Robot, top_down_pose
 from arm6r_gym.kinematics import UnreachablePose, pose_from_xyzrpy
 from arm6r_gym.trajectory import plan
 
-__all__ = ["ACTION_MODES", "ActionMode", "EEDelta", "JointDelta", "ViaPoint", "ViaSequence", "Workspace"]
+__all__ = ["ACTION_MODES", "UNREACHABLE", "ActionMode", "EEDelta", "JointDelta", "ViaPoint", "ViaSequence",
+           "Workspace", "last_reachable_on_the_way"]
 
 
 @dataclass(frozen=True)
@@ -71,6 +72,39 @@ def _executed(robot: Robot, motion: Motion, settle: float) -> dict:
             **motion.peaks(), "tracking_error": stats.rms_tracking_error}
 
 
+#: Fingers closed to a gap below this fraction of their full opening hold nothing.
+EMPTY_GAP = 0.25
+#: What a ViaPoint does with a via-point that has no IK solution.
+UNREACHABLE = ("clip", "stay")
+
+
+def last_reachable_on_the_way(arm, T_from: np.ndarray, T_to: np.ndarray, q_ref: np.ndarray,
+                              iterations: int = 10) -> np.ndarray | None:
+    """The pose farthest along the way from ``T_from`` (reachable) towards ``T_to``
+    (unreachable) that has an in-limit IK solution, found by bisection on the fraction s of
+    the way (position on the straight segment, orientation slerped), to 2^-iterations.
+    None if no pose past s = 0 is reachable (the arm would not move)."""
+    from scipy.spatial.transform import Rotation, Slerp
+
+    slerp = Slerp([0.0, 1.0], Rotation.from_matrix(np.stack([T_from[:3, :3], T_to[:3, :3]])))
+
+    def pose(s: float) -> np.ndarray:
+        T = np.eye(4)
+        T[:3, :3] = slerp(s).as_matrix()
+        T[:3, 3] = (1.0 - s) * T_from[:3, 3] + s * T_to[:3, 3]
+        return T
+
+    lo, hi = 0.0, 1.0
+    for _ in range(iterations):
+        mid = 0.5 * (lo + hi)
+        try:
+            arm.ik_closest(pose(mid), q_ref)
+            lo = mid
+        except UnreachablePose:
+            hi = mid
+    return pose(lo) if lo > 0.0 else None
+
+
 class ActionMode:
     """Base class: ``space``, ``apply``; ``one_shot`` modes end the episode after one step."""
 
@@ -93,13 +127,21 @@ class ViaPoint(ActionMode):
 |---|---|---|
 | 0-2 | hand position x, y, z | the workspace box, x 0.25-0.65, y -0.45-0.45, z 0-0.30 m (`frame="hand"`: a step of ±0.10 m from the current hand position; the orientation stays absolute) |
 | 3 | yaw of a downward-pointing hand | ±π rad (`orientation="full"`: indices 3-5 are roll ±π, pitch ±π/2, yaw ±π) |
-| next | gripper | > 0 close, ≤ 0 open, after the motion |
-| last (`variable_duration=True`) | segment duration | 0.5-2.0 s (else fixed `duration`, 1.0 s) |"""
+| next | gripper | > 0 close, ≤ 0 open, after the motion (fingers closed on nothing open while the arm moves, `reopen_empty=True`) |
+| last (`variable_duration=True`) | segment duration | 0.5-2.0 s (else fixed `duration`, 1.0 s) |
+
+A via-point without an in-limit IK solution (`info["ik_failed"]`, penalised by `ik_penalty`)
+is, with `unreachable="clip"` (the default), replaced by the last reachable pose on the
+straight way to it: bisection (to 1/1024 of the way) over the positions on the segment from
+the commanded hand pose to the via-point, the orientation slerped alike; `info["clipped"]` is
+the distance (m) from the asked position to the one executed. With `unreachable="stay"` the
+arm does not move (`clipped` is then the whole distance asked)."""
 
     def __init__(self, frame: str = "world", orientation: str = "top_down",
                  variable_duration: bool = False, duration: float = 1.0,
                  workspace: Workspace | None = None, max_delta: float = 0.10,
-                 gripper_time: float = 0.4, settle: float = 0.1):
+                 gripper_time: float = 0.4, settle: float = 0.1, unreachable: str = "clip",
+                 reopen_empty: bool = True):
         if frame not in ("world", "hand"):
             raise ValueError(f"frame must be 'world' or 'hand', got {frame!r}")
         if orientation not in ("top_down", "full"):
@@ -109,7 +151,12 @@ class ViaPoint(ActionMode):
         _positive(duration=duration, max_delta=max_delta, gripper_time=gripper_time)
         if not (isinstance(settle, (int, float)) and 0 <= settle < 60):
             raise ValueError(f"settle must be in [0, 60) s, got {settle!r}")
-        self.frame, self.orientation = frame, orientation
+        if unreachable not in UNREACHABLE:
+            raise ValueError(f"unreachable must be one of {UNREACHABLE}, got {unreachable!r}")
+        if not isinstance(reopen_empty, (bool, np.bool_)):
+            raise TypeError(f"reopen_empty must be True or False, got {reopen_empty!r}")
+        self.frame, self.orientation, self.unreachable = frame, orientation, unreachable
+        self.reopen_empty = bool(reopen_empty)
         self.variable_duration = variable_duration
         self.duration, self.max_delta = duration, max_delta
         self.gripper_time, self.settle = gripper_time, settle
@@ -147,9 +194,21 @@ class ViaPoint(ActionMode):
     def apply(self, action, robot):
         T, close, duration = self.decode(action, robot.hand_pose())
         motion, failure = _plan(robot, [T], [duration], via_rule="rest")
-        if failure:
+        if failure and self.unreachable == "clip":
+            reached = last_reachable_on_the_way(robot.arm, robot.arm.fk(robot.q_cmd), T, robot.q_cmd)
+            if reached is not None:
+                motion, _ = _plan(robot, [reached], [duration], via_rule="rest")
+        if motion is None:
+            failure["clipped"] = float(np.linalg.norm(T[:3, 3] - robot.arm.fk(robot.q_cmd)[:3, 3]))
             return failure
+        if self.reopen_empty and robot.gripper_closed and robot.gripper_opening() < EMPTY_GAP * robot.arm.gripper.max_opening:
+            robot.set_gripper(False)           # closed on nothing: open on the way, to grasp at the end
         info = _executed(robot, motion, self.settle)
+        info["clipped"] = 0.0
+        if failure:
+            info.update(ik_failed=True, ik_reason=failure["ik_reason"],
+                        planning_time=info["planning_time"] + failure["planning_time"],
+                        clipped=float(np.linalg.norm(T[:3, 3] - robot.arm.fk(motion.q_via[-1])[:3, 3])))
         was_closed = robot.gripper_closed
         robot.set_gripper(close)
         if close != was_closed:

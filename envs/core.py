@@ -65,9 +65,11 @@ class Arm6RBallGraspEnv(gym.Env):
 
     {JointDelta}
 
-    A via-point without an IK solution within the joint limits moves nothing:
-    ``info["ik_failed"]`` is True and the reward loses ``ik_penalty``; the episode goes on
-    (ViaSequence ends, having had its one decision). In EEDelta the arm holds its last target.
+    A via-point without an IK solution within the joint limits sets ``info["ik_failed"]``
+    and costs ``ik_penalty``; ViaPoint then goes to the last reachable pose on the way to it
+    (``unreachable="clip"``, the default; ``info["clipped"]`` the distance left, m) or stays
+    (``unreachable="stay"``); ViaSequence moves nothing and ends, having had its one decision;
+    in EEDelta the arm holds its last target.
 
     ## Observation Space
 
@@ -79,7 +81,7 @@ class Arm6RBallGraspEnv(gym.Env):
 
     ``reward_type="sparse"``: ``−1`` while the ball is farther than 0.03 m from the goal,
     else ``0``. ``"dense"``: ``−‖ball − goal‖ − 0.5·‖hand − ball‖ − 0.25·(1 − held)``, held =
-    both finger pads touch the ball (every term ≤ 0). Both subtract
+    both finger pads touch the ball, which lies between them (every term ≤ 0). Both subtract
     ``ik_penalty`` (0.1) on a step whose via-point had no IK solution.
     ``compute_reward(achieved_goal, desired_goal, info)`` is vectorised (HER).
 
@@ -136,14 +138,18 @@ class Arm6RBallGraspEnv(gym.Env):
     ``ik_branch_name``, ``planning_time`` (wall seconds of IK + planning, with
     ``timing_info=True``),
     ``peak_joint_velocity`` / ``_acceleration`` / ``_jerk`` of the planned trajectory,
-    ``tracking_error`` (RMS joint error, rad), ``hand_ball_distance`` (m), ``ball_held``;
+    ``tracking_error`` (RMS joint error, rad), ``hand_ball_distance`` (m), ``ball_held``,
+    ``ball_lift`` (ball height above where it spawned, m), ``clipped`` (ViaPoint: distance from
+    the asked via-point to the executed one, m);
     what the physics measured during the step, read after every physics step:
     ``peak_torque`` (largest applied joint torque, N·m), ``peak_torque_step`` (largest change
     of an applied joint torque between two physics steps, N·m) and ``work`` (Σ|τ·q̇|·Δt, J).
 
     ## Version History
 
-    * v0: first release.
+    * v0: first release. Since then, within v0: setpoints at the servo rate, settled starts
+      (issue 9); ViaPoint clips unreachable via-points (issue 12; ``unreachable="stay"`` is the
+      earlier behaviour).
     """
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 20}
@@ -291,6 +297,7 @@ class Arm6RBallGraspEnv(gym.Env):
         ball, goal = obs["achieved_goal"].tolist(), obs["desired_goal"].tolist()
         info["hand_ball_distance"] = math.hypot(*obs["observation"][_BALL_FROM_HAND].tolist())
         info["ball_held"] = self.task.ball_held()
+        info["ball_lift"] = ball[2] - float(self.task.ball_start[2])
         info["ik_branch_name"] = BRANCH_NAMES[info["ik_branch"]] if info.get("ik_branch", -1) >= 0 else ""
         success = self.task.step_success(ball, goal)
         info["is_success"] = success

@@ -166,3 +166,62 @@ def test_the_published_model_loads_and_acts():
     wins = sum(_episode(env, policy, 110_000 + i) for i in range(5))
     env.close()
     assert wins >= 4
+
+
+@pytest.mark.parametrize("n_envs", [1, 2])
+def test_demonstrations_fill_the_her_buffer_with_the_planners_successes(n_envs):
+    from stable_baselines3 import SAC, HerReplayBuffer
+
+    from arm6r_gym.agents.train import _make_vec_env, add_demonstrations
+
+    env = _make_vec_env("Arm6RBallGraspViaPoint-v0", n_envs, "dummy", 0, {})
+    model = SAC("MultiInputPolicy", env, buffer_size=1000, learning_starts=0, seed=0,
+                replay_buffer_class=HerReplayBuffer,
+                replay_buffer_kwargs={"n_sampled_goal": 4, "goal_selection_strategy": "future"},
+                policy_kwargs={"net_arch": [16]})
+    added = add_demonstrations(model, env, episodes=3)
+    buf = model.replay_buffer
+    assert buf.size() * n_envs == added and model.num_timesteps == 0, "demos are not the agent's steps"
+    # the planner grasps in 3 decisions: every stored episode ends in success (reward 0, done)
+    stored = buf.rewards[: buf.size()]
+    assert (stored == 0).sum() >= 3 and set(np.unique(stored)) <= {-1.0, 0.0}
+    # the sparse reward recomputed from the stored goals agrees with what the env gave
+    recomputed = env.env_method("compute_reward", buf.next_observations["achieved_goal"][: buf.size(), 0],
+                                buf.observations["desired_goal"][: buf.size(), 0], None, indices=[0])[0]
+    np.testing.assert_array_equal(recomputed, stored[:, 0])
+    model.learn(8)                                       # HER samples the demo episodes
+    env.close()
+
+
+def test_train_with_demos_counts_their_time_and_not_their_steps(tmp_path):
+    run = tmp_path / "run"
+    train(TrainArgs(env="Arm6RBallGraspViaPoint-v0", algo="sac", out=str(run), timesteps=20,
+                    hp=["demos=2", "learning_starts=10", "eval_freq=1000", "buffer_size=500", "batch_size=8",
+                        "policy_kwargs={net_arch: [16]}"], progress=False), argv=["arm6r", "train"])
+    s = json.loads((run / "summary.json").read_text())
+    assert s["timesteps"] == 20 and s["demo_transitions"] >= 6 and 0 < s["demo_time_s"] < s["wall_time_s"]
+    with pytest.raises(ValueError, match="demos"):
+        train(TrainArgs(env="Arm6RBallGraspViaPoint-v0", algo="ppo", out=str(tmp_path / "p"), timesteps=8,
+                        hp=["demos=2"], progress=False))
+
+
+def test_evaluation_reports_the_stages_of_a_grasp():
+    planner = evaluate("Arm6RBallGraspViaPointDense-v0", "planner", episodes=3, seed=7, progress=False)
+    assert planner["stages"] == {"reached": 1.0, "held": 1.0, "lifted": 1.0}
+    # random via-points almost never touch the ball: the stages are rarer than reaching
+    rnd = evaluate("Arm6RBallGraspViaPointDense-v0", "random", episodes=5, seed=7, progress=False)
+    assert rnd["stages"]["lifted"] <= rnd["stages"]["held"] and rnd["stages"]["lifted"] <= 0.2
+
+
+def test_learning_curve_wall_time_continues_across_resumes(tmp_path):
+    from arm6r_gym.agents.curves import load_curve
+
+    run = tmp_path / "run"
+    (run / "eval").mkdir(parents=True)
+    np.savez(run / "eval" / "evaluations.npz", timesteps=np.array([100, 300]), results=np.zeros((2, 1)),
+             ep_lengths=np.ones((2, 1)), successes=np.array([[0.0], [1.0]]))
+    # a second call (--resume) restarts SB3's time_elapsed at 0
+    rows = ["time/total_timesteps,time/time_elapsed", "100,50", "200,100", "250,10", "300,60"]
+    (run / "progress.csv").write_text("\n".join(rows) + "\n")
+    (run / "summary.json").write_text(json.dumps({"demo_time_s": 5.0}))
+    np.testing.assert_allclose(load_curve(run)["wall"], [55.0, 165.0])

@@ -180,3 +180,16 @@ def test_bench_accuracy_table(capsys):
     frames = float(out.split("1,000 configurations: position | ")[1].split(" m")[0])
     assert ik <= 1e-9 and frames <= 1e-6          # the bounds the issue set, from the printed table
     assert "with the integral loop" in out
+
+
+def test_eval_env_kwargs_reach_the_env_and_bad_ones_are_named():
+    base = [sys.executable, "-m", "arm6r_gym.cli", "eval", "--env", "Arm6RBallGraspViaPoint-v0", "--episodes", "1",
+            "--no-progress"]
+    r = subprocess.run(base + ["--env-kwargs", "[1, 2]"], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and "--env-kwargs must be a mapping" in r.stderr
+    r = subprocess.run(base + ["--env-kwargs", "{action_mode_kwargs: {unreachable: teleport}}"],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and "unreachable must be one of" in r.stderr
+    r = subprocess.run(base + ["--env-kwargs", "{action_mode_kwargs: {unreachable: stay}}"],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0 and "100.0%" in r.stdout

@@ -81,7 +81,7 @@ def test_eval_stdout_is_only_the_result(tmp_path):
     r = subprocess.run(base, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     lines = r.stdout.strip().splitlines()
-    assert lines[0].startswith("env ") and lines[-1].startswith("wall time") and len(lines) == 10, r.stdout
+    assert lines[0].startswith("env ") and lines[-1].startswith("wall time") and len(lines) == 11, r.stdout
     assert "argv" not in r.stdout and "pybullet build time" not in r.stdout + r.stderr
     out = tmp_path / "r.json"
     r = subprocess.run([*base, "--json", str(out)], capture_output=True, text=True, timeout=300)

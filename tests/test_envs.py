@@ -188,7 +188,7 @@ def test_actions_outside_the_box_are_clipped(mode):
 
 
 def test_unreachable_via_point_moves_nothing_and_is_penalised():
-    env = gym.make("Arm6RBallGraspViaPoint-v0")
+    env = gym.make("Arm6RBallGraspViaPoint-v0", action_mode_kwargs={"unreachable": "stay"})
     obs, _ = env.reset(seed=0)
     mode = env.unwrapped.action_mode
     # straight down at the inner edge of the box, on the floor: needs the elbow past 90°
@@ -200,6 +200,56 @@ def test_unreachable_via_point_moves_nothing_and_is_penalised():
     assert reward == pytest.approx(-1.0 - env.unwrapped.task.ik_penalty)
     assert not term and not trunc
     assert info["sim_time"] == 0.0
+    assert info["clipped"] == pytest.approx(np.linalg.norm(np.subtract([0.25, 0.0, 0.0], HOME_HAND_POSITION)), abs=1e-6)
+    env.close()
+
+
+def test_unreachable_via_point_is_clipped_to_the_last_reachable_pose_on_the_way():
+    env = gym.make("Arm6RBallGraspViaPoint-v0")            # unreachable="clip", the default
+    env.reset(seed=0)
+    u = env.unwrapped
+    arm, start = u.arm, u.arm.fk(u.robot.q_cmd)
+    goal = np.array([0.25, 0.0, 0.0])
+    obs, reward, term, trunc, info = env.step(u.action_mode.encode(goal, 0.0, close=False))
+    assert info["ik_failed"] and info["sim_time"] > 0
+    assert reward == pytest.approx(u.task.step_reward(obs["achieved_goal"], obs["desired_goal"], {**info}))
+    reached = arm.fk(u.robot.q_cmd)[:3, 3]
+    way = goal - start[:3, 3]
+    s = float(np.dot(reached - start[:3, 3], way) / np.dot(way, way))
+    assert 0.05 < s < 1.0
+    # on the straight segment, and the executed hand is where the plan ended
+    np.testing.assert_allclose(reached, start[:3, 3] + s * way, atol=1e-9)
+    np.testing.assert_allclose(obs["observation"][6 + 6:6 + 9], reached, atol=2e-3)
+    assert info["clipped"] == pytest.approx(np.linalg.norm(goal - reached))
+    # the boundary: a little farther along the way the closed-form IK has no in-limit solution
+    for ds in (0.003, 0.01, 0.05):
+        T = u.robot.top_down_pose(start[:3, 3] + min(s + ds, 1.0) * way, 0.0)
+        assert len(arm.ik(T)) == 0, ds
+    env.close()
+
+
+def test_reachable_via_points_are_never_clipped():
+    env = gym.make("Arm6RBallGraspViaPoint-v0")
+    env.reset(seed=0)
+    _, _, _, _, info = env.step(env.unwrapped.action_mode.encode([0.5, 0.1, 0.15], 0.3, close=False))
+    assert not info["ik_failed"] and info["clipped"] == 0.0
+    env.close()
+
+
+@pytest.mark.parametrize("reopen", [True, False])
+def test_fingers_closed_on_nothing_open_on_the_way_to_the_next_via_point(reopen):
+    env = gym.make("Arm6RBallGraspViaPoint-v0", action_mode_kwargs={"reopen_empty": reopen})
+    obs, _ = env.reset(seed=3)
+    mode, ball = env.unwrapped.action_mode, obs["achieved_goal"].astype(float)
+    # close over the ball, on nothing; then go down onto it asking to close again
+    _, _, _, _, info = env.step(mode.encode(ball + [0, 0, 0.08], 0.0, close=True))
+    assert not info["ball_held"] and env.unwrapped.robot.gripper_opening() < 0.005
+    _, _, _, _, info = env.step(mode.encode(ball, 0.0, close=True))
+    # closed fingertips pressing on the ball's top touch it with both pads, yet hold nothing
+    assert info["ball_held"] is reopen
+    _, _, _, _, info = env.step(mode.encode(ball + [0, 0, 0.10], 0.0, close=True))
+    # only fingers that opened on the way closed around the ball and lifted it
+    assert (info["ball_lift"] > 0.07) is reopen and info["is_success"] is reopen and info["ball_held"] is reopen
     env.close()
 
 
@@ -210,6 +260,8 @@ def test_bad_keyword_arguments_are_named():
         gym.make("Arm6RBallGraspViaPoint-v0", interpolation="septic")
     with pytest.raises(ValueError, match="frame"):
         gym.make("Arm6RBallGraspViaPoint-v0", frame="moon")
+    with pytest.raises(ValueError, match="unreachable"):
+        gym.make("Arm6RBallGraspViaPoint-v0", action_mode_kwargs={"unreachable": "teleport"})
     with pytest.raises(ValueError, match="render_mode"), pytest.warns(UserWarning, match="ascii"):
         gym.make("Arm6RBallGraspViaPoint-v0", render_mode="ascii")
 
@@ -220,7 +272,7 @@ def test_info_carries_the_documented_keys():
     _, _, _, _, info = env.step(env.action_space.sample())
     for key in ("is_success", "sim_time", "ik_failed", "ik_branch", "ik_branch_name", "planning_time",
                 "peak_joint_velocity", "peak_joint_acceleration", "peak_joint_jerk", "tracking_error",
-                "hand_ball_distance"):
+                "hand_ball_distance", "ball_held", "ball_lift", "clipped", "peak_torque"):
         assert key in info, key
     env.close()
 

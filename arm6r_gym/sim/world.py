@@ -360,10 +360,13 @@ class Simulator:
         return pos.copy(), vel.copy()
 
     def ball_touches_fingers(self) -> bool:
-        """Both finger pads are in contact with the ball."""
+        """The ball is held: both finger pads touch it and it lies between them (the gap is
+        wider than its radius; closed fingertips pressing on its top touch it too, but hold
+        nothing)."""
         if "held" not in self._cache:
             contacts = self._fast["getContactPoints"]
-            self._cache["held"] = all(len(contacts(self.robot, self.ball, j, -1)) > 0 for j in self.finger_ids)
+            self._cache["held"] = (self.gripper_opening() > self.ball_radius
+                                   and all(len(contacts(self.robot, self.ball, j, -1)) > 0 for j in self.finger_ids))
         return self._cache["held"]
 
     # ------------------------------------------------------------------ control

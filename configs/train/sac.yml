@@ -22,10 +22,17 @@ defaults: &defaults
 her: &her
   her: {n_sampled_goal: 4, goal_selection_strategy: future}
 
+# ViaPoint (issue 12): 20 planner episodes in the replay buffer before learning (exploration
+# seldom finds a grasp alone), and an entropy target of -2 per action dimension (SB3's
+# default, -1, leaves the via-points' spread wider than the 3 cm the task needs).
+viapoint: &viapoint
+  demos: 20
+  target_entropy: -10.0
+
 Arm6RBallGraspViaPoint-v0:
-  <<: [*defaults, *her]
+  <<: [*defaults, *her, *viapoint]
 Arm6RBallGraspViaPointDense-v0:
-  <<: *defaults
+  <<: [*defaults, *viapoint]
 Arm6RBallGraspViaSequence-v0:
   <<: *defaults
   gamma: 0.0           # one decision per episode: a contextual bandit

@@ -17,6 +17,7 @@ Arm6RBallGraspViaPoint-v0:
   ent_coef: auto
   policy_kwargs:
     net_arch: [256, 256]
+  target_entropy: -10.0
   replay_buffer_class: HerReplayBuffer
   replay_buffer_kwargs: {n_sampled_goal: 4, goal_selection_strategy: future}
 Arm6RBallGraspViaPointDense-v0:
@@ -34,6 +35,7 @@ Arm6RBallGraspViaPointDense-v0:
   ent_coef: auto
   policy_kwargs:
     net_arch: [256, 256]
+  target_entropy: -10.0
 Arm6RBallGraspViaSequence-v0:
   policy: MultiInputPolicy
   n_timesteps: 50000
