@@ -10,12 +10,14 @@ A spec is a YAML mapping::
     max_minutes: 15           # per run (optional)
     hp: {learning_rate: 0.0003}          # overrides for every run (optional)
     env_kwargs: {interpolation: quintic}  # for every run (optional)
+    seeds_per_env: {Arm6RBallGraspViaPointDense-v0: [1, 2, 3, 4, 5]}   # (optional)
 
-The grid is envs × algos × seeds. Each trial is one run folder ``DIR/runs/ALGO_ENV_sSEED``
-exactly as ``arm6r train`` makes it. ``--resume`` skips finished trials (their summary says
-they reached ``timesteps`` or used their ``max_minutes``) and resumes the others from their
-checkpoints. A trial that fails
-is reported with its error; the others go on. Afterwards ``DIR/study.json`` and
+The grid is envs × algos × seeds (an env in ``seeds_per_env`` has its own seeds). Each trial
+is one run folder ``DIR/runs/ALGO_ENV_sSEED`` exactly as ``arm6r train`` makes it; trials run
+seed-major (every configuration's first seed before any second one). ``--resume`` skips
+finished trials (their summary says they reached ``timesteps`` or used their
+``max_minutes``) and resumes the others from their checkpoints. A trial that fails is
+reported with its error; the others go on. Afterwards ``DIR/study.json`` and
 ``DIR/study.md`` aggregate the run folders (see :func:`aggregate`).
 
 Ray stays out of the core install (``pip install -e ".[sweep]"``): nothing imports it until a
@@ -42,7 +44,8 @@ from arm6r_gym.yamlfile import load_yaml, short
 
 __all__ = ["SweepSpec", "Trial", "aggregate", "format_study", "load_spec", "run_sweep"]
 
-_SPEC_KEYS = {"envs", "algos", "seeds", "timesteps", "max_minutes", "hp", "env_kwargs", "checkpoint_freq"}
+_SPEC_KEYS = {"envs", "algos", "seeds", "timesteps", "max_minutes", "hp", "env_kwargs", "checkpoint_freq",
+              "seeds_per_env"}
 
 
 @dataclass(frozen=True)
@@ -70,11 +73,17 @@ class SweepSpec:
     hp: dict | None = None
     env_kwargs: dict | None = None
     checkpoint_freq: int = 10_000
+    seeds_per_env: dict | None = None
+
+    def seeds_of(self, env: str) -> list[int]:
+        return list((self.seeds_per_env or {}).get(env, self.seeds))
 
     def trials(self) -> list[Trial]:
         """Seed-major: every configuration's first seed runs before any second seed, so a
         sweep stopped part-way has covered every configuration."""
-        return [Trial(e, a, int(s)) for s, e, a in itertools.product(self.seeds, self.envs, self.algos)]
+        seeds = sorted({s for e in self.envs for s in self.seeds_of(e)})
+        return [Trial(e, a, int(s)) for s, e, a in itertools.product(seeds, self.envs, self.algos)
+                if s in self.seeds_of(e)]
 
 
 def load_spec(path: str | Path) -> SweepSpec:
@@ -98,12 +107,27 @@ def load_spec(path: str | Path) -> SweepSpec:
             raise ValueError(f"{path}: key 'algos': unknown algorithm {short(algo)} (known: {', '.join(ALGOS)})")
     if not all(isinstance(s, int) and not isinstance(s, bool) for s in data["seeds"]):
         raise ValueError(f"{path}: key 'seeds': expected integers, got {short(data['seeds'])}")
+    _check_seeds_per_env(path, data)
     if not isinstance(data["timesteps"], int) or data["timesteps"] < 1:
         raise ValueError(f"{path}: key 'timesteps': expected a positive integer, got {short(data['timesteps'])}")
     for key in ("hp", "env_kwargs"):
         if data.get(key) is not None and not isinstance(data[key], dict):
             raise ValueError(f"{path}: key '{key}': expected a mapping, got {short(data[key])}")
     return SweepSpec(**data)
+
+
+def _check_seeds_per_env(path, data: dict) -> None:
+    per_env = data.get("seeds_per_env")
+    if per_env is None:
+        return
+    if not isinstance(per_env, dict):
+        raise ValueError(f"{path}: key 'seeds_per_env': expected a mapping of env ids to seeds")
+    for env, seeds in per_env.items():
+        if env not in data["envs"]:
+            raise ValueError(f"{path}: key 'seeds_per_env': {short(env)} is not one of the spec's envs")
+        if (not isinstance(seeds, list) or not seeds
+                or not all(isinstance(s, int) and not isinstance(s, bool) for s in seeds)):
+            raise ValueError(f"{path}: key 'seeds_per_env': {env}: expected a list of integers")
 
 
 def _trial_args(trial: Trial, spec: SweepSpec, out: Path, resume: bool):
@@ -279,7 +303,7 @@ def aggregate(out: str | Path, spec: SweepSpec) -> dict:
     configs = []
     for env, algo in itertools.product(spec.envs, spec.algos):
         per_seed = {}
-        for seed in spec.seeds:
+        for seed in spec.seeds_of(env):
             trial = Trial(env, algo, int(seed))
             summary = run_summary(out / "runs" / trial.name)
             if trial.name in errors:
@@ -289,7 +313,7 @@ def aggregate(out: str | Path, spec: SweepSpec) -> dict:
         iks = [s["final_ik_failures_per_episode"] for s in per_seed.values()
                if s.get("final_ik_failures_per_episode") is not None]
         configs.append({
-            "env_id": env, "algo": algo, "env_kwargs": spec.env_kwargs or {}, "seeds": list(spec.seeds),
+            "env_id": env, "algo": algo, "env_kwargs": spec.env_kwargs or {}, "seeds": spec.seeds_of(env),
             "final_success_mean": float(np.mean(finals)) if finals else None,
             "final_success_ci95": _ci95(finals),
             "final_success_per_seed": {k: v.get("final_success") for k, v in per_seed.items()},

@@ -121,12 +121,22 @@ def test_sweep_joins_a_ray_head_on_loopback(tmp_path):
 @pytest.mark.parametrize("change,message", [
     ({"envs": ["Arm6RBallGraspViaPiont-v0"]}, "did you mean"), ({"algos": ["dqn"]}, "unknown algorithm"),
     ({"seeds": []}, "non-empty list"), ({"timesteps": -5}, "positive integer"), ({"lr": 3}, "unknown"),
+    ({"seeds_per_env": {"Arm6RBallGraspEEDelta-v0": [1]}}, "not one of the spec's envs"),
+    ({"seeds_per_env": {"Arm6RBallGraspViaPoint-v0": [1.5]}}, "list of integers"),
 ])
 def test_bad_sweep_specs_are_refused_before_ray_starts(tmp_path, change, message):
     from arm6r_gym.agents.sweep import load_spec
 
     with pytest.raises(ValueError, match=message):
         load_spec(_spec(tmp_path, **change))
+
+
+def test_trials_run_seed_major_with_per_env_seeds(tmp_path):
+    from arm6r_gym.agents.sweep import load_spec
+
+    a, b = "Arm6RBallGraspViaPoint-v0", "Arm6RBallGraspEEDelta-v0"
+    spec = load_spec(_spec(tmp_path, envs=[a, b], seeds=[1, 2], seeds_per_env={a: [1, 2, 3]}))
+    assert [(t.env, t.seed) for t in spec.trials()] == [(a, 1), (b, 1), (a, 2), (b, 2), (a, 3)]
 
 
 def test_ray_stays_out_of_the_core_import():

@@ -25,6 +25,7 @@ her: &her
 # ViaPoint (issue 12): 20 planner episodes in the replay buffer before learning (exploration
 # seldom finds a grasp alone), and an entropy target of -2 per action dimension (SB3's
 # default, -1, leaves the via-points' spread wider than the 3 cm the task needs).
+# (The anchor's name is historical: every mode below uses it.)
 viapoint: &viapoint
   demos: 20
   target_entropy: -10.0
@@ -33,29 +34,35 @@ Arm6RBallGraspViaPoint-v0:
   <<: [*defaults, *her, *viapoint]
 Arm6RBallGraspViaPointDense-v0:
   <<: [*defaults, *viapoint]
+# The other modes take the same two changes for the study (issue 12): 20 planner episodes,
+# an entropy target of -2 per action dimension (ViaSequence 15, JointDelta 7, EEDelta 5).
 Arm6RBallGraspViaSequence-v0:
-  <<: *defaults
+  <<: [*defaults, *viapoint]
   gamma: 0.0           # one decision per episode: a contextual bandit
+  target_entropy: -30.0
 Arm6RBallGraspViaSequenceDense-v0:
-  <<: *defaults
+  <<: [*defaults, *viapoint]
   gamma: 0.0
+  target_entropy: -30.0
 Arm6RBallGraspEEDelta-v0:
-  <<: [*defaults, *her]
+  <<: [*defaults, *her, *viapoint]
   gamma: 0.95
   n_timesteps: 300000
   eval_freq: 10000
 Arm6RBallGraspEEDeltaDense-v0:
-  <<: *defaults
+  <<: [*defaults, *viapoint]
   gamma: 0.95
   n_timesteps: 300000
   eval_freq: 10000
 Arm6RBallGraspJointDelta-v0:
-  <<: [*defaults, *her]
+  <<: [*defaults, *her, *viapoint]
   gamma: 0.95
   n_timesteps: 300000
   eval_freq: 10000
+  target_entropy: -14.0
 Arm6RBallGraspJointDeltaDense-v0:
-  <<: *defaults
+  <<: [*defaults, *viapoint]
   gamma: 0.95
   n_timesteps: 300000
   eval_freq: 10000
+  target_entropy: -14.0

@@ -51,6 +51,7 @@ Arm6RBallGraspViaSequence-v0:
   ent_coef: auto
   policy_kwargs:
     net_arch: [256, 256]
+  target_entropy: -30.0
 Arm6RBallGraspViaSequenceDense-v0:
   policy: MultiInputPolicy
   n_timesteps: 50000
@@ -66,6 +67,7 @@ Arm6RBallGraspViaSequenceDense-v0:
   ent_coef: auto
   policy_kwargs:
     net_arch: [256, 256]
+  target_entropy: -30.0
 Arm6RBallGraspEEDelta-v0:
   policy: MultiInputPolicy
   n_timesteps: 300000
@@ -81,6 +83,7 @@ Arm6RBallGraspEEDelta-v0:
   ent_coef: auto
   policy_kwargs:
     net_arch: [256, 256]
+  target_entropy: -10.0
   replay_buffer_class: HerReplayBuffer
   replay_buffer_kwargs: {n_sampled_goal: 4, goal_selection_strategy: future}
 Arm6RBallGraspEEDeltaDense-v0:
@@ -98,6 +101,7 @@ Arm6RBallGraspEEDeltaDense-v0:
   ent_coef: auto
   policy_kwargs:
     net_arch: [256, 256]
+  target_entropy: -10.0
 Arm6RBallGraspJointDelta-v0:
   policy: MultiInputPolicy
   n_timesteps: 300000
@@ -113,6 +117,7 @@ Arm6RBallGraspJointDelta-v0:
   ent_coef: auto
   policy_kwargs:
     net_arch: [256, 256]
+  target_entropy: -14.0
   replay_buffer_class: HerReplayBuffer
   replay_buffer_kwargs: {n_sampled_goal: 4, goal_selection_strategy: future}
 Arm6RBallGraspJointDeltaDense-v0:
@@ -130,3 +135,4 @@ Arm6RBallGraspJointDeltaDense-v0:
   ent_coef: auto
   policy_kwargs:
     net_arch: [256, 256]
+  target_entropy: -14.0

@@ -1,0 +1,19 @@
+env: Arm6RBallGraspViaPointDense-v0
+algo: sac
+out: runs/screen/te10_dense
+timesteps: 60000
+seed: 1
+n_envs: null
+hp:
+- target_entropy=-10.0
+interpolation: quintic
+max_minutes: 15.0
+force: false
+resume: false
+allow_empty_buffer: false
+progress: false
+checkpoint_freq: 10000
+log_every: 5000
+config: null
+device: cpu
+threads: 1

@@ -1,0 +1,20 @@
+env: Arm6RBallGraspViaPoint-v0
+algo: sac
+out: runs/screen/te10_sparse_demos
+timesteps: 60000
+seed: 1
+n_envs: null
+hp:
+- target_entropy=-10.0
+- demos=10
+interpolation: quintic
+max_minutes: 15.0
+force: false
+resume: false
+allow_empty_buffer: false
+progress: false
+checkpoint_freq: 10000
+log_every: 5000
+config: null
+device: cpu
+threads: 1

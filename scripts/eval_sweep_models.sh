@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Evaluate every run of a sweep on episodes no run has seen (seeds 100000+): its final model
+# and its best model (best_model.zip, picked on the run's own evaluation seeds, 10000+seed),
+# EPISODES each, written as JSON beside the sweep's kept files, then one table on stdout:
+#   scripts/eval_sweep_models.sh runs/sweeps/viapoint_reliable [EPISODES]
+set -euo pipefail
+src=${1:?sweep folder}
+episodes=${2:-100}
+dst=results/sweeps/$(basename "$src")/eval_unseen
+mkdir -p "$dst"
+for run in "$src"/runs/*/; do
+  name=$(basename "$run")
+  env_id=$(sed -n 's/^env_id: //p' "$run/config.yml")
+  for model in model best_model; do
+    [ -f "$run/$model.zip" ] || continue
+    OMP_NUM_THREADS=1 arm6r eval --env "$env_id" --policy "$run/$model.zip" --episodes "$episodes" \
+      --seed 100000 --no-progress --json "$dst/${name}_$model.json" --force > /dev/null
+    echo "evaluated $name/$model" >&2
+  done
+done
+python - "$dst" <<'PY'
+import json, sys
+from pathlib import Path
+rows = ["| run | model | success (95% CI) | decisions / episode | IK failures / episode | reached / held / lifted |",
+        "|---|---|---:|---:|---:|---|"]
+for f in sorted(Path(sys.argv[1]).glob("*.json")):
+    r = json.loads(f.read_text())
+    run, model = f.stem.rsplit("_model", 1)[0].removesuffix("_best"), "best" if f.stem.endswith("best_model") else "final"
+    lo, hi = r["success_ci95"]
+    st = r.get("stages", {})
+    rows.append(f"| {run} | {model} | {100 * r['success_rate']:.0f}% ({100 * lo:.0f}–{100 * hi:.0f}) | "
+                f"{r['mean_decisions']:.2f} | {r['ik_failures_per_episode']:.2f} | "
+                + " / ".join(f"{100 * st.get(k, 0):.0f}%" for k in ("reached", "held", "lifted")) + " |")
+print("\n".join(rows))
+PY
