@@ -200,10 +200,19 @@ def _init_ray(address: str | None, num_cpus: int):
 
 
 def run_sweep(spec_path: str | Path, out: str | Path, address: str | None = None, resume: bool = False,
-              max_concurrent: int | None = None) -> dict:
-    """Run every trial of the spec (skipping finished ones with ``resume``), then aggregate."""
+              max_concurrent: int | None = None, report: bool = False) -> dict:
+    """Run every trial of the spec (skipping finished ones with ``resume``), then aggregate;
+    ``report``: aggregate the run folders as they are, training nothing (kept small files)."""
     spec = load_spec(spec_path)
     out = Path(out)
+    if report:
+        if not (out / "runs").is_dir():
+            raise FileNotFoundError(f"--report: {out} has no runs/ folder (not a sweep folder)")
+        study = aggregate(out, spec)
+        study["wall_time_s"] = 0.0
+        atomic_write_text(out / "study.json", json.dumps(study, indent=2) + "\n")
+        atomic_write_text(out / "study.md", format_study(study) + "\n")
+        return study
     if out.exists() and any(out.iterdir()) and not resume:
         raise FileExistsError(f"sweep folder {out} exists; pass --resume to continue it (a sweep never "
                               "deletes runs)")

@@ -14,7 +14,7 @@ Run folder layout::
 
 Nothing in it is ever half-written: every file is written to a temporary name and renamed
 (:mod:`arm6r_gym.files`), so a kill or a full disk leaves the previous version. ``--resume``
-continues to ``--timesteps`` in total from the newest checkpoint that loads (a damaged one
+continues to ``--timesteps`` (and ``--max-minutes``) in total from the newest checkpoint that loads (a damaged one
 is skipped, with a warning); it refuses to go on without the replay buffer an off-policy
 checkpoint needs unless ``allow_empty_buffer``. ``--force`` removes only a run folder this
 trainer made (:func:`arm6r_gym.files.remove_run_folder`).
@@ -326,6 +326,14 @@ def _record_call(run: Path, args: TrainArgs, hp: dict, argv: list[str]) -> None:
     atomic_write_text(run / "command.txt", command)
 
 
+def _recorded_wall_time(run: Path) -> float:
+    """Wall seconds the run's finished calls recorded in summary.json (0 if none)."""
+    try:
+        return float(json.loads((run / "summary.json").read_text()).get("wall_time_s", 0.0))
+    except (OSError, ValueError):
+        return 0.0
+
+
 def train(args: TrainArgs, argv: list[str] | None = None) -> Path:
     """Train, evaluate periodically, checkpoint; returns the run folder."""
     import torch
@@ -374,7 +382,10 @@ def train(args: TrainArgs, argv: list[str] | None = None) -> Path:
                           eval_freq=max(1, int(hp.get("eval_freq", 5000)) // n_envs), deterministic=True),
         ]
         if hp.get("max_minutes"):
-            callbacks.append(WallClockLimit(float(hp["max_minutes"]), demo.get("demo_time_s", 0.0)))
+            # the budget is the run's total, as --timesteps is: a resume gets what the earlier
+            # calls left (those that finished and wrote summary.json; a killed call's time is lost)
+            spent = _recorded_wall_time(run) if args.resume else demo.get("demo_time_s", 0.0)
+            callbacks.append(WallClockLimit(float(hp["max_minutes"]), spent))
         if args.progress:
             callbacks.append(StderrProgress(int(hp["n_timesteps"])))
         remaining = int(hp["n_timesteps"]) - int(model.num_timesteps)

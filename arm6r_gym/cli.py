@@ -144,7 +144,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     from arm6r_gym.agents.sweep import format_study, run_sweep
 
     study = run_sweep(args.spec, args.out, address=args.address, resume=args.resume,
-                      max_concurrent=args.max_concurrent)
+                      max_concurrent=args.max_concurrent, report=args.report)
     print(format_study(study))
     print(json.dumps({"study": f"{args.out}/study.json", "wall_time_s": round(study["wall_time_s"], 1)}))
     return 0
@@ -232,7 +232,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--n-envs", type=_positive_int, default=None, help="override the number of parallel envs")
     p.add_argument("--hp", nargs="*", default=[], metavar="KEY=VALUE",
                    help="override hyperparameters, YAML-typed (e.g. learning_rate=3e-4)")
-    p.add_argument("--max-minutes", type=float, default=None, help="stop after this much wall time")
+    p.add_argument("--max-minutes", type=float, default=None,
+                   help="stop after this much wall time, minutes, in total over the run's calls "
+                        "(a --resume gets what the earlier calls left)")
     p.add_argument("--checkpoint-freq", type=_positive_int, default=10_000, help="checkpoint every N steps")
     p.add_argument("--config", default=None, help="hyperparameter YAML (default configs/train/ALGO.yml)")
     p.add_argument("--log-every", type=_nonnegative_int, default=5_000, metavar="N",
@@ -302,6 +304,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--resume", action="store_true", help="continue a sweep: finished trials are not rerun")
     p.add_argument("--max-concurrent", type=_positive_int, default=None,
                    help="trials at once, one CPU each (default: as many as cores)")
+    p.add_argument("--report", action="store_true",
+                   help="train nothing: rewrite study.json/study.md from the run folders as they are "
+                        "(e.g. the small files kept under results/sweeps/)")
     p.set_defaults(func=cmd_sweep)
 
     p = sub.add_parser("urdf", help="export the URDF generated from a robot config (ROS, MoveIt, other simulators)",

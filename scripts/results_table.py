@@ -1,6 +1,7 @@
 """Print the README's results tables (Markdown) from results/*.json.
 
-    python scripts/results_table.py
+    python scripts/results_table.py                             # policies on 500 episodes
+    python scripts/results_table.py --sweep viapoint_reliable   # a kept sweep, per seed
 """
 
 import json
@@ -19,6 +20,36 @@ def row(label, r):
     return (f"| {label} | {r['episodes']} | {100 * r['success_rate']:.1f}% ({100 * lo:.1f}–{100 * hi:.1f}) | "
             f"{r['mean_return']:.3f} | {r['mean_decisions']:.2f} | {r['ik_failures_per_episode']:.3f} | "
             f"{1e3 * r['mean_planning_time_s']:.2f} | {r['sim_time_s'] / r['episodes']:.2f} |")
+
+
+def sweep_table(name: str = "viapoint_reliable") -> str:
+    """Per seed: evaluations during training (decisions and minutes to 50%/90%, final) and the
+    final model on 100 unseen episodes (results/sweeps/NAME/eval_unseen/*.json)."""
+    folder = R / "sweeps" / name
+    study = json.loads((folder / "study.json").read_text())
+    rows = ["| configuration | seed | decisions to 50% / 90% | minutes to 50% / 90% | final evaluation (30 ep.) "
+            "| unseen: final model (100 ep.) | unseen: IK failures / episode | unseen: decisions / episode |",
+            "|---|---:|---:|---:|---:|---:|---:|---:|"]
+
+    def fmt(v, scale=1.0, pattern="{:,.0f}"):
+        return "never" if v is None else pattern.format(v / scale)
+
+    for c in study["configurations"]:
+        label = c["env_id"].replace("Arm6RBallGrasp", "").replace("-v0", "")
+        label = f"SAC, {label}" if "Dense" in label else f"SAC + HER, {label}"
+        for seed, s in c["per_seed"].items():
+            path = folder / "eval_unseen" / f"sac_{c['env_id']}_s{seed}_model.json"
+            if s.get("final_success") is None or not path.exists():
+                rows.append(f"| {label} | {seed} | not run yet | | | | | |")
+                continue
+            u = json.loads(path.read_text())
+            lo, hi = u["success_ci95"]
+            rows.append(f"| {label} | {seed} | {fmt(s.get('decisions_to_50'))} / {fmt(s.get('decisions_to_90'))} | "
+                        f"{fmt(s.get('wall_s_to_50'), 60, '{:.1f}')} / {fmt(s.get('wall_s_to_90'), 60, '{:.1f}')} | "
+                        f"{100 * s['final_success']:.0f}% | "
+                        f"{100 * u['success_rate']:.0f}% ({100 * lo:.0f}–{100 * hi:.0f}) | "
+                        f"{u['ik_failures_per_episode']:.2f} | {u['mean_decisions']:.2f} |")
+    return "\n".join(rows)
 
 
 def main():
@@ -45,4 +76,9 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    import sys
+
+    if sys.argv[1:2] == ["--sweep"]:
+        print(sweep_table(*sys.argv[2:3]))
+    else:
+        main()

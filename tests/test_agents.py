@@ -155,13 +155,20 @@ def test_spaces_compatible_ignores_box_bounds_only():
     assert not spaces_compatible(spaces.Box(-1, 1, (3,)), spaces.Discrete(3))
 
 
-def test_the_published_model_loads_and_acts():
+def _published():
     from pathlib import Path
 
+    import yaml
+
+    models = Path(__file__).resolve().parents[1] / "models"
+    return [(models / name, entry["env_id"]) for name, entry in yaml.safe_load((models / "index.yml").read_text()).items()]
+
+
+@pytest.mark.parametrize("path,env_id", _published(), ids=lambda v: getattr(v, "name", v))
+def test_the_published_models_grasp(path, env_id):
     from arm6r_gym.agents.evaluate import load_policy
 
-    path = Path(__file__).resolve().parents[1] / "models" / "sac_viapoint_dense.zip"
-    env = gym.make("Arm6RBallGraspViaPointDense-v0")
+    env = gym.make(env_id)
     policy = load_policy(str(path), env)
     wins = sum(_episode(env, policy, 110_000 + i) for i in range(5))
     env.close()
@@ -225,3 +232,17 @@ def test_learning_curve_wall_time_continues_across_resumes(tmp_path):
     (run / "progress.csv").write_text("\n".join(rows) + "\n")
     (run / "summary.json").write_text(json.dumps({"demo_time_s": 5.0}))
     np.testing.assert_allclose(load_curve(run)["wall"], [55.0, 165.0])
+
+
+@pytest.mark.filterwarnings("ignore:The last trajectory in the replay buffer will be truncated")
+def test_max_minutes_is_the_runs_total_across_resumes(tmp_path):
+    run = tmp_path / "run"
+    hp = ["demos=0", "learning_starts=10", "eval_freq=1000", "buffer_size=500", "batch_size=8",
+          "policy_kwargs={net_arch: [16]}"]
+    train(TrainArgs(env="Arm6RBallGraspViaPoint-v0", algo="sac", out=str(run), timesteps=20, hp=hp,
+                    progress=False, checkpoint_freq=10), argv=["arm6r", "train"])
+    spent = json.loads((run / "summary.json").read_text())["wall_time_s"]
+    # the whole budget is already used: a resume asking for 1000 steps more stops at once
+    train(TrainArgs(env="Arm6RBallGraspViaPoint-v0", algo="sac", out=str(run), timesteps=1020, resume=True,
+                    max_minutes=spent / 60.0, progress=False, checkpoint_freq=10), argv=["arm6r", "train"])
+    assert json.loads((run / "summary.json").read_text())["timesteps"] <= 21

@@ -6,6 +6,7 @@ from __future__ import annotations
 import glob
 import json
 import os
+import shutil
 import signal
 import socket
 import subprocess
@@ -21,8 +22,9 @@ pytest.importorskip("ray")
 pytestmark = [pytest.mark.timeout(600),
               pytest.mark.filterwarnings("ignore::DeprecationWarning", "ignore::FutureWarning")]
 
+# demos 0: the failing-trial test needs an empty HER buffer at learning_starts
 TINY_HP = {"learning_starts": 12, "eval_freq": 20, "eval_episodes": 1, "buffer_size": 1000, "batch_size": 16,
-           "policy_kwargs": {"net_arch": [16]}}
+           "policy_kwargs": {"net_arch": [16]}, "demos": 0}
 
 
 def _spec(tmp_path: Path, **overrides) -> Path:
@@ -158,3 +160,20 @@ def test_a_trial_that_used_its_wall_clock_budget_is_done(tmp_path):
     assert trial_state(run, 100, max_minutes=1.0) == "done", "stopped by its budget: not resumed"
     assert trial_state(run, 100, max_minutes=2.0) == "partial"
     assert trial_state(run, 40) == "done"
+
+
+def test_report_rebuilds_the_study_from_kept_files_without_training(tmp_path):
+    root = Path(__file__).resolve().parents[1]
+    kept = tmp_path / "pilot"
+    shutil.copytree(root / "results" / "sweeps" / "pilot_viapoint_dense", kept)
+    (kept / "study.json").unlink()
+    code = ("import sys; from arm6r_gym.agents.sweep import run_sweep; "
+            f"run_sweep({str(root / 'configs/sweeps/pilot_viapoint_dense.yml')!r}, {str(kept)!r}, report=True); "
+            "print('ray' in sys.modules)")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0 and r.stdout.strip() == "False", r.stderr
+    study = json.loads((kept / "study.json").read_text())
+    for seed, final in study["configurations"][0]["final_success_per_seed"].items():
+        ev = np.load(kept / "runs" / f"sac_Arm6RBallGraspViaPointDense-v0_s{seed}" / "eval" / "evaluations.npz")
+        assert final == pytest.approx(ev["successes"][-1].mean())
+    assert not list(kept.glob("ray")), "nothing was trained"
