@@ -16,6 +16,6 @@ if [ "${1:-}" != "--report" ]; then
   scripts/keep_sweep_files.sh runs/sweeps/study
   scripts/eval_sweep_models.sh runs/sweeps/study 100 > results/sweeps/study/eval_unseen.md
 fi
-arm6r sweep configs/sweeps/study.yml --out results/sweeps/study --resume > /dev/null   # re-aggregates, trains nothing
+arm6r sweep configs/sweeps/study.yml --out results/sweeps/study --report > /dev/null   # trains nothing
 arm6r plot curves --study results/sweeps/study --out docs/study_curves.png --force
 cat results/sweeps/study/study.md
