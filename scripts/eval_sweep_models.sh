@@ -8,16 +8,19 @@ src=${1:?sweep folder}
 episodes=${2:-100}
 dst=results/sweeps/$(basename "$src")/eval_unseen
 mkdir -p "$dst"
+# one evaluation per core at a time (JOBS, default: the number of cores); MODELS=model skips
+# the best models
 for run in "$src"/runs/*/; do
-  name=$(basename "$run")
-  env_id=$(sed -n 's/^env_id: //p' "$run/config.yml")
-  for model in model best_model; do
-    [ -f "$run/$model.zip" ] || continue
-    OMP_NUM_THREADS=1 arm6r eval --env "$env_id" --policy "$run/$model.zip" --episodes "$episodes" \
-      --seed 100000 --no-progress --json "$dst/${name}_$model.json" --force > /dev/null
-    echo "evaluated $name/$model" >&2
+  for model in ${MODELS:-model best_model}; do
+    [ -f "$run/$model.zip" ] && echo "$run $model"
   done
-done
+done | xargs -P "${JOBS:-$(nproc)}" -L 1 bash -c '
+  run=$0; model=$1; name=$(basename "$run")
+  env_id=$(sed -n "s/^env_id: //p" "$run/config.yml")
+  OMP_NUM_THREADS=1 arm6r eval --env "$env_id" --policy "$run/$model.zip" --episodes '"$episodes"' \
+    --seed 100000 --no-progress --json "'"$dst"'/${name}_$model.json" --force > /dev/null
+  echo "evaluated $name/$model" >&2'
+
 python - "$dst" <<'PY'
 import json, sys
 from pathlib import Path

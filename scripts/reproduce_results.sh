@@ -17,9 +17,11 @@ for mode in EEDelta JointDelta; do
     --no-progress --json "results/planner_${mode}.json" --force
 done
 
-# The published model on the current physics (it was trained on the 50 ms setpoint physics)
+# The published models (the best final models of configs/sweeps/viapoint_reliable.yml)
 arm6r eval --env Arm6RBallGraspViaPointDense-v0 --policy models/sac_viapoint_dense.zip --episodes 500 \
-  --seed 100000 --no-progress --json results/published_sac_viapoint_dense_servo_rate.json --force
+  --seed 100000 --no-progress --json results/published_sac_viapoint_dense.json --force
+arm6r eval --env Arm6RBallGraspViaPoint-v0 --policy models/sac_her_viapoint.zip --episodes 500 \
+  --seed 100000 --no-progress --json results/published_sac_her_viapoint.json --force
 
 # The source's cubic-vs-quintic comparison, measured in the physics
 arm6r compare-planners --n 100 --seed 0 --no-progress --json results/compare_planners.json --force \

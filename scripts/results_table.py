@@ -65,8 +65,11 @@ def main():
         r = load(f"planner_{mode}")
         if r:
             print(row(f"planner, {mode}", r))
-    for name, label in (("published_sac_viapoint_dense_servo_rate",
-                         "published SAC, ViaPointDense (quintic), on the servo-rate physics"),
+    for name, label in (("published_sac_viapoint_dense",
+                         "published SAC, ViaPointDense (`models/sac_viapoint_dense.zip`)"),
+                        ("published_sac_her_viapoint", "published SAC + HER, ViaPoint (`models/sac_her_viapoint.zip`)"),
+                        ("published_sac_viapoint_dense_servo_rate",
+                         "first published SAC, ViaPointDense, 50 ms-trained, on the servo-rate physics (history)"),
                         ("trained_sac_viapoint_dense", "SAC, ViaPointDense (quintic), trained and evaluated at 50 ms"),
                         ("trained_sac_her_eedelta", "SAC + HER, EEDelta, 50 ms physics"),
                         ("trained_sac_her_jointdelta", "SAC + HER, JointDelta, 50 ms physics")):

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The trained baselines of the README: the same 45-minute wall-clock budget per run, one core
+# History: the first wave's trained baselines (one seed each, on the 50 ms physics); the
+# published models now come from scripts/train_viapoint_reliable.sh. The same 45-minute wall-clock budget per run, one core
 # each (torch threads = 1, one env), then 500 evaluation episodes on unseen seeds of the best
 # model, and the learning-curve figure. Runs the three trainings one after another unless
 # PARALLEL=1 (the README's numbers: ViaPoint alone; EEDelta and JointDelta side by side).
@@ -25,14 +26,13 @@ for run in sac_viapoint_dense:Arm6RBallGraspViaPointDense-v0 sac_her_eedelta:Arm
   arm6r eval --env "$env" --policy "runs/$name/best_model.zip" --episodes 500 --seed 100000 \
     --no-progress --json "results/trained_${name}.json"
 done
-# keep the small files of each run (the curves need nothing else) and the headline model
+# keep the small files of each run (the curves need nothing else)
 for name in sac_viapoint_dense sac_her_eedelta sac_her_jointdelta; do
   mkdir -p "results/runs/$name/eval"
   cp "runs/$name/"{progress.csv,config.yml,command.txt} "results/runs/$name/"
   cp "runs/$name/eval/evaluations.npz" "results/runs/$name/eval/"
   [ -f "runs/$name/summary.json" ] && cp "runs/$name/summary.json" "results/runs/$name/"
 done
-mkdir -p models && cp runs/sac_viapoint_dense/best_model.zip models/sac_viapoint_dense.zip
 arm6r plot curves --runs results/runs/sac_viapoint_dense results/runs/sac_viapoint_dense_nograspterm_stopped \
   results/runs/sac_her_eedelta \
   results/runs/sac_her_jointdelta --out docs/learning_curves.png --force
