@@ -59,8 +59,9 @@ class BallGraspTask:
 
     * sparse: ``−1`` if ``d > threshold`` else ``0``, with ``d = ‖ball − goal‖``;
     * dense: ``−d − hand_weight · ‖hand − ball‖ − hold_weight · (1 − held)``, ``held`` = both
-      finger pads touch the ball, which lies between them (the gap wider than its radius). The hand and hold terms are read from ``info``
-      (``hand_ball_distance``, ``ball_held``, recorded at the step), so they do not depend on
+      finger pads touch the ball, which lies between them (the gap wider than its radius).
+      The hand and hold terms are read from ``info`` (``hand_ball_distance``, ``ball_held``,
+      recorded at the step), so they do not depend on
       the goal and HER relabels correctly. Every term is ≤ 0, so ending the episode on success
       is never worse than staying in it;
     * both subtract ``ik_penalty`` when ``info["ik_failed"]``.

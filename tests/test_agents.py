@@ -161,7 +161,8 @@ def _published():
     import yaml
 
     models = Path(__file__).resolve().parents[1] / "models"
-    return [(models / name, entry["env_id"]) for name, entry in yaml.safe_load((models / "index.yml").read_text()).items()]
+    index = yaml.safe_load((models / "index.yml").read_text())
+    return [(models / name, entry["env_id"]) for name, entry in index.items()]
 
 
 @pytest.mark.parametrize("path,env_id", _published(), ids=lambda v: getattr(v, "name", v))
