@@ -357,7 +357,7 @@ def train(args: TrainArgs, argv: list[str] | None = None) -> Path:
     env_kwargs = {"interpolation": args.interpolation, **hp.get("env_kwargs", {})}
     n_envs = int(hp.get("n_envs", 1))
     env = _make_vec_env(args.env, n_envs, hp.get("vec_env", "dummy"), args.seed, env_kwargs)
-    eval_env = None
+    eval_env = logger = None
     demo = {}
     try:
         if args.resume:
@@ -374,8 +374,9 @@ def train(args: TrainArgs, argv: list[str] | None = None) -> Path:
                       "buffer", file=sys.stderr)
         _record_call(run, args, hp, argv if argv is not None else sys.argv)
         eval_env = _make_vec_env(args.env, 1, "dummy", args.seed + 10_000, env_kwargs)
-        model.set_logger(Logger(str(run), [AppendingCSV(run / "progress.csv"), StderrTable(args.log_every),
-                                           TensorBoardOutputFormat(str(run / "tb"))]))
+        logger = Logger(str(run), [AppendingCSV(run / "progress.csv"), StderrTable(args.log_every),
+                                   TensorBoardOutputFormat(str(run / "tb"))])
+        model.set_logger(logger)
         callbacks = [
             AtomicCheckpoint(max(1, args.checkpoint_freq // n_envs), run / "checkpoints"),
             ResumableEval(eval_env, run, n_eval_episodes=int(hp.get("eval_episodes", 30)),
@@ -404,6 +405,8 @@ def train(args: TrainArgs, argv: list[str] | None = None) -> Path:
                    **{k: previous[k] for k in ("demo_transitions", "demo_time_s") if k in previous}, **demo}
         atomic_write_text(run / "summary.json", json.dumps(summary, indent=2) + "\n")
     finally:
+        if logger is not None:
+            logger.close()                              # progress.csv and the TensorBoard file
         env.close()
         if eval_env is not None:
             eval_env.close()

@@ -25,7 +25,7 @@ from arm6r_gym.files import atomic_path, atomic_write_text, remove_run_folder
 from arm6r_gym.trajectory import MIN_SEGMENT, plan
 
 TINY = ["learning_starts=12", "eval_freq=20", "eval_episodes=1", "buffer_size=1000", "batch_size=16",
-        "policy_kwargs={net_arch: [16]}"]
+        "policy_kwargs={net_arch: [16]}", "demos=0"]
 pytestmark = pytest.mark.filterwarnings("ignore:The last trajectory in the replay buffer will be truncated")
 
 
