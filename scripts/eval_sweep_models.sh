@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Evaluate every run of a sweep on episodes no run has seen (seeds 100000+): its final model
 # and its best model (best_model.zip, picked on the run's own evaluation seeds, 10000+seed),
-# EPISODES each, written as JSON beside the sweep's kept files, then one table on stdout:
+# EPISODES each (skipping those evaluated since the model last changed), written as JSON
+# beside the sweep's kept files, then one table on stdout:
 #   scripts/eval_sweep_models.sh runs/sweeps/viapoint_reliable [EPISODES]
 set -euo pipefail
 src=${1:?sweep folder}
@@ -12,7 +13,8 @@ mkdir -p "$dst"
 # the best models
 for run in "$src"/runs/*/; do
   for model in ${MODELS:-model best_model}; do
-    [ -f "$run/$model.zip" ] && echo "$run $model"
+    # skip a model whose evaluation is newer than it (a resumed study evaluates only what is new)
+    [ -f "$run/$model.zip" ] && [ ! "$dst/$(basename "$run")_$model.json" -nt "$run/$model.zip" ] && echo "$run $model"
   done
 done | xargs -P "${JOBS:-$(nproc)}" -L 1 bash -c '
   run=$0; model=$1; name=$(basename "$run")

@@ -2,6 +2,7 @@
 
     python scripts/results_table.py                             # policies on 500 episodes
     python scripts/results_table.py --sweep viapoint_reliable   # a kept sweep, per seed
+    python scripts/results_table.py --study study               # a kept sweep, per configuration
 """
 
 import json
@@ -52,6 +53,52 @@ def sweep_table(name: str = "viapoint_reliable") -> str:
     return "\n".join(rows)
 
 
+def _ci95(values):
+    """95% t-interval of a mean across seeds, within [0, 1] (None for fewer than two)."""
+    import numpy as np
+    from scipy import stats
+
+    if len(values) < 2:
+        return None
+    half = float(stats.t.ppf(0.975, len(values) - 1)) * float(np.std(values, ddof=1)) / len(values) ** 0.5
+    return max(0.0, float(np.mean(values)) - half), min(1.0, float(np.mean(values)) + half)
+
+
+def study_table(name: str = "study") -> str:
+    """Per configuration: the final models on 100 unseen episodes (mean and 95% CI across the
+    seeds run so far, each seed's figure), the training evaluations' decisions and minutes
+    to 90% per seed, and the unseen episodes' IK failures and decisions per episode."""
+    import numpy as np
+
+    folder = R / "sweeps" / name
+    study = json.loads((folder / "study.json").read_text())
+    rows = ["| configuration | seeds run | unseen success: mean (95% CI across seeds) | per seed | "
+            "decisions to 90% (per seed) | minutes to 90% (per seed) | IK failures / episode | decisions / episode |",
+            "|---|---:|---:|---|---|---|---:|---:|"]
+    for c in study["configurations"]:
+        label = c["env_id"].replace("Arm6RBallGrasp", "").replace("-v0", "")
+        label = f"SAC, {label}" if "Dense" in label else f"SAC + HER, {label}"
+        done = {seed: json.loads(p.read_text()) for seed in c["per_seed"]
+                if (p := folder / "eval_unseen" / f"sac_{c['env_id']}_s{seed}_model.json").exists()}
+        if not done:
+            rows.append(f"| {label} | 0 of {len(c['seeds'])} | not run yet | | | | | |")
+            continue
+        success = [u["success_rate"] for u in done.values()]
+        ci = _ci95(success)
+        ci_text = f" ({100 * ci[0]:.0f}–{100 * ci[1]:.0f})" if ci else ""
+
+        def per_seed(key, scale=1.0, pattern="{:.0f}", c=c, done=done):
+            return ", ".join("never" if (v := c["per_seed"][seed].get(key)) is None else pattern.format(v / scale)
+                             for seed in done)
+
+        rows.append(f"| {label} | {len(done)} of {len(c['seeds'])} | {100 * np.mean(success):.0f}%{ci_text} | "
+                    + ", ".join(f"{100 * v:.0f}%" for v in success) + " | "
+                    f"{per_seed('decisions_to_90')} | {per_seed('wall_s_to_90', 60, '{:.1f}')} | "
+                    f"{np.mean([u['ik_failures_per_episode'] for u in done.values()]):.2f} | "
+                    f"{np.mean([u['mean_decisions'] for u in done.values()]):.2f} |")
+    return "\n".join(rows)
+
+
 def main():
     print("| policy, environment | episodes | success (95% CI) | mean return | decisions / episode | "
           "IK failures / episode | planning ms / decision | simulated s / episode |")
@@ -83,5 +130,7 @@ if __name__ == "__main__":
 
     if sys.argv[1:2] == ["--sweep"]:
         print(sweep_table(*sys.argv[2:3]))
+    elif sys.argv[1:2] == ["--study"]:
+        print(study_table(*sys.argv[2:3]))
     else:
         main()

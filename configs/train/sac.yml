@@ -36,8 +36,8 @@ Arm6RBallGraspViaPointDense-v0:
   <<: [*defaults, *viapoint]
 # The other modes take the same two changes for the study (issue 12): 20 planner episodes,
 # an entropy target of -2 per action dimension (ViaSequence 15, JointDelta 7, EEDelta 5).
-Arm6RBallGraspViaSequence-v0:
-  <<: [*defaults, *viapoint]
+Arm6RBallGraspViaSequence-v0:          # sparse + HER like every sparse mode (the study's rule)
+  <<: [*defaults, *her, *viapoint]
   gamma: 0.0           # one decision per episode: a contextual bandit
   target_entropy: -30.0
 Arm6RBallGraspViaSequenceDense-v0:

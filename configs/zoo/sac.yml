@@ -52,6 +52,8 @@ Arm6RBallGraspViaSequence-v0:
   policy_kwargs:
     net_arch: [256, 256]
   target_entropy: -30.0
+  replay_buffer_class: HerReplayBuffer
+  replay_buffer_kwargs: {n_sampled_goal: 4, goal_selection_strategy: future}
 Arm6RBallGraspViaSequenceDense-v0:
   policy: MultiInputPolicy
   n_timesteps: 50000
