@@ -63,8 +63,9 @@ def plot_learning_curves(runs: list[str | Path], out: str | Path) -> Path:
     return _finish(fig, a, b, out, "one core", "evaluation success rate (%)")
 
 
-def _finish(fig, a, b, out, wall_note: str, ylabel: str) -> Path:
-    """Axis labels, grid, limits and legend of the two success panels, then save."""
+def _finish(fig, a, b, out, wall_note: str, ylabel: str, legend_below: bool = False) -> Path:
+    """Axis labels, grid, limits and legend of the two success panels (inside the left one,
+    or below both when there are many lines), then save."""
     from arm6r_gym.plotting import save_figure
 
     a.set_xlabel("agent decisions (environment steps)")
@@ -73,6 +74,10 @@ def _finish(fig, a, b, out, wall_note: str, ylabel: str) -> Path:
     for ax in (a, b):
         ax.grid(alpha=0.3)
         ax.set_ylim(-2, 102)
+    if legend_below:
+        handles, labels = a.get_legend_handles_labels()
+        fig.legend(handles, labels, fontsize=8, loc="lower center", ncol=2, frameon=False)
+        return save_figure(fig, out, rect=(0, 0.055 * ((len(labels) + 1) // 2), 1, 1))
     a.legend(fontsize=8, loc="upper left")
     return save_figure(fig, out)
 
@@ -100,12 +105,17 @@ def plot_study(study_dir: str | Path, out: str | Path) -> Path:
     study_dir = Path(study_dir)
     study = json.loads((study_dir / "study.json").read_text())
     plt = pyplot()
-    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
-    for k, c in enumerate(study["configurations"]):
+    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.5), sharey=True)
+    # one colour per action mode (the env id without its reward suffix), the dense reward solid
+    # and the sparse one dashed, so a study of modes x rewards reads at a glance
+    modes = list(dict.fromkeys(c["env_id"].replace("Dense-", "-") for c in study["configurations"]))
+    for c in study["configurations"]:
         runs = [study_dir / "runs" / f"{c['algo']}_{c['env_id']}_s{seed}" for seed in c["seeds"]]
         curves = [load_curve(r) for r in runs if (r / "eval" / "evaluations.npz").exists()]
         if not curves:
             continue
+        color = f"C{modes.index(c['env_id'].replace('Dense-', '-')) % 10}"
+        style = "-" if "Dense-" in c["env_id"] else "--"
         label = f"{c['algo'].upper()} {c['env_id']} ({len(curves)} seeds)"
         for ax, key in ((a, "steps"), (b, "wall")):
             xs = [np.concatenate([[0.0], cv[key]]) for cv in curves]
@@ -113,6 +123,7 @@ def plot_study(study_dir: str | Path, out: str | Path) -> Path:
             grid = np.linspace(0, max(x[-1] for x in xs), 200)
             mean, lo, hi = _band(list(zip(xs, ys)), grid)
             scale = 1 / 60 if key == "wall" else 1
-            ax.plot(grid * scale, 100 * mean, color=f"C{k}", label=label)
-            ax.fill_between(grid * scale, 100 * lo, 100 * hi, color=f"C{k}", alpha=0.2)
-    return _finish(fig, a, b, out, "one core per run", "evaluation success rate (%), mean and 95% band")
+            ax.plot(grid * scale, 100 * mean, color=color, linestyle=style, label=label)
+            ax.fill_between(grid * scale, 100 * lo, 100 * hi, color=color, alpha=0.12)
+    return _finish(fig, a, b, out, "one core per run", "evaluation success rate (%), mean and 95% band",
+                   legend_below=len(study["configurations"]) > 3)

@@ -17,11 +17,12 @@ def pyplot():
     return plt
 
 
-def save_figure(fig, out: str | Path, dpi: int = 110) -> Path:
-    """Lay out, write (making the folder) and close a figure; returns the path."""
+def save_figure(fig, out: str | Path, dpi: int = 110, rect=None) -> Path:
+    """Lay out (within ``rect`` of the figure, leaving the rest to e.g. a figure legend),
+    write (making the folder) and close a figure; returns the path."""
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    fig.tight_layout()
+    fig.tight_layout(rect=rect)
     fig.savefig(out, dpi=dpi)
     pyplot().close(fig)
     return out
