@@ -25,3 +25,33 @@ def test_figures_the_readme_embeds_are_regenerated_by_a_script():
     for ref in ("docs/ball_grasp_quintic.gif", "docs/joint3_cubic_vs_quintic.png", "docs/gui.png"):
         if ref in text:
             assert ref in script, f"{ref} is in the README but no script makes it"
+
+
+def test_the_study_table_is_the_kept_unseen_evaluations():
+    """`scripts/results_table.py --study study` (the README's study table) against the kept
+    JSON files it reads, recomputed here: per configuration the mean unseen success over the
+    seeds evaluated so far, each seed's figure, and "not run yet" where none is."""
+    import json
+    import subprocess
+    import sys
+
+    import numpy as np
+
+    folder = ROOT / "results" / "sweeps" / "study"
+    study = json.loads((folder / "study.json").read_text())
+    out = subprocess.run([sys.executable, str(ROOT / "scripts" / "results_table.py"), "--study", "study"],
+                         capture_output=True, text=True, check=True).stdout.splitlines()
+    rows = {line.split(" | ")[0].lstrip("| "): line for line in out[2:]}
+    assert len(rows) == len(study["configurations"])
+    for c in study["configurations"]:
+        label = c["env_id"].replace("Arm6RBallGrasp", "").replace("-v0", "")
+        label = f"SAC, {label}" if "Dense" in label else f"SAC + HER, {label}"
+        files = [folder / "eval_unseen" / f"sac_{c['env_id']}_s{seed}_model.json" for seed in c["seeds"]]
+        success = [json.loads(f.read_text())["success_rate"] for f in files if f.exists()]
+        cells = rows[label].split(" | ")
+        if not success:
+            assert "not run yet" in rows[label]
+            continue
+        assert cells[1] == f"{len(success)} of {len(c['seeds'])}"
+        assert cells[2].startswith(f"{100 * np.mean(success):.0f}%")
+        assert cells[3] == ", ".join(f"{100 * s:.0f}%" for s in success)
