@@ -125,5 +125,5 @@ def plot_study(study_dir: str | Path, out: str | Path) -> Path:
             scale = 1 / 60 if key == "wall" else 1
             ax.plot(grid * scale, 100 * mean, color=color, linestyle=style, label=label)
             ax.fill_between(grid * scale, 100 * lo, 100 * hi, color=color, alpha=0.12)
-    return _finish(fig, a, b, out, "one core per run", "evaluation success rate (%), mean and 95% band",
+    return _finish(fig, a, b, out, "one core per run", "evaluation success (%), mean, 95% band",
                    legend_below=len(study["configurations"]) > 3)
