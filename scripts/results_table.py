@@ -36,8 +36,7 @@ def sweep_table(name: str = "viapoint_reliable") -> str:
         return "never" if v is None else pattern.format(v / scale)
 
     for c in study["configurations"]:
-        label = c["env_id"].replace("Arm6RBallGrasp", "").replace("-v0", "")
-        label = f"SAC, {label}" if "Dense" in label else f"SAC + HER, {label}"
+        label = _label(c["env_id"])
         for seed, s in c["per_seed"].items():
             path = folder / "eval_unseen" / f"sac_{c['env_id']}_s{seed}_model.json"
             if s.get("final_success") is None or not path.exists():
@@ -53,15 +52,10 @@ def sweep_table(name: str = "viapoint_reliable") -> str:
     return "\n".join(rows)
 
 
-def _ci95(values):
-    """95% t-interval of a mean across seeds, within [0, 1] (None for fewer than two)."""
-    import numpy as np
-    from scipy import stats
-
-    if len(values) < 2:
-        return None
-    half = float(stats.t.ppf(0.975, len(values) - 1)) * float(np.std(values, ddof=1)) / len(values) ** 0.5
-    return max(0.0, float(np.mean(values)) - half), min(1.0, float(np.mean(values)) + half)
+def _label(env_id: str) -> str:
+    """A table's name for a SAC configuration: the mode and reward, "+ HER" on the sparse one."""
+    mode = env_id.replace("Arm6RBallGrasp", "").replace("-v0", "")
+    return f"SAC, {mode}" if "Dense" in mode else f"SAC + HER, {mode}"
 
 
 def study_table(name: str = "study") -> str:
@@ -70,14 +64,15 @@ def study_table(name: str = "study") -> str:
     to 90% per seed, and the unseen episodes' IK failures and decisions per episode."""
     import numpy as np
 
+    from arm6r_gym.agents.sweep import _ci95  # the sweep's own interval, on the unseen figures
+
     folder = R / "sweeps" / name
     study = json.loads((folder / "study.json").read_text())
     rows = ["| configuration | seeds run | unseen success: mean (95% CI across seeds) | per seed | "
             "decisions to 90% (per seed) | minutes to 90% (per seed) | IK failures / episode | decisions / episode |",
             "|---|---:|---:|---|---|---|---:|---:|"]
     for c in study["configurations"]:
-        label = c["env_id"].replace("Arm6RBallGrasp", "").replace("-v0", "")
-        label = f"SAC, {label}" if "Dense" in label else f"SAC + HER, {label}"
+        label = _label(c["env_id"])
         done = {seed: json.loads(p.read_text()) for seed in c["per_seed"]
                 if (p := folder / "eval_unseen" / f"sac_{c['env_id']}_s{seed}_model.json").exists()}
         if not done:
