@@ -30,10 +30,15 @@ viapoint: &viapoint
   demos: 20
   target_entropy: -10.0
 
+# ViaPoint takes 300 planner episodes (~900 transitions, ~20 s of the run's budget): with
+# 20, 3 of the 10 runs of configs/sweeps/viapoint_reliable.yml ended below 90%
+# (results/sweeps/viapoint_reliable, README "Learning that holds on every seed").
 Arm6RBallGraspViaPoint-v0:
   <<: [*defaults, *her, *viapoint]
+  demos: 300
 Arm6RBallGraspViaPointDense-v0:
   <<: [*defaults, *viapoint]
+  demos: 300
 # The other modes take the same two changes for the study (issue 12): 20 planner episodes,
 # an entropy target of -2 per action dimension (ViaSequence 15, JointDelta 7, EEDelta 5).
 Arm6RBallGraspViaSequence-v0:          # sparse + HER like every sparse mode (the study's rule)
