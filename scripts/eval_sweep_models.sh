@@ -10,17 +10,18 @@ episodes=${2:-100}
 dst=results/sweeps/$(basename "$src")/eval_unseen
 mkdir -p "$dst"
 # one evaluation per core at a time (JOBS, default: the number of cores); MODELS=model skips
-# the best models
+# the best models; MODELS=checkpoints/model_10000_steps evaluates that checkpoint of every run
+# (its JSON: RUN_checkpoints_model_10000_steps.json)
 for run in "$src"/runs/*/; do
   for model in ${MODELS:-model best_model}; do
     # skip a model whose evaluation is newer than it (a resumed study evaluates only what is new)
-    [ -f "$run/$model.zip" ] && [ ! "$dst/$(basename "$run")_$model.json" -nt "$run/$model.zip" ] && echo "$run $model"
+    [ -f "$run/$model.zip" ] && [ ! "$dst/$(basename "$run")_${model//\//_}.json" -nt "$run/$model.zip" ] && echo "$run $model"
   done
 done | xargs -P "${JOBS:-$(nproc)}" -L 1 bash -c '
   run=$0; model=$1; name=$(basename "$run")
   env_id=$(sed -n "s/^env_id: //p" "$run/config.yml")
   OMP_NUM_THREADS=1 arm6r eval --env "$env_id" --policy "$run/$model.zip" --episodes '"$episodes"' \
-    --seed 100000 --no-progress --json "'"$dst"'/${name}_$model.json" --force > /dev/null
+    --seed 100000 --no-progress --json "'"$dst"'/${name}_${model//\//_}.json" --force > /dev/null
   echo "evaluated $name/$model" >&2'
 
 python - "$dst" <<'PY'
@@ -30,7 +31,11 @@ rows = ["| run | model | success (95% CI) | decisions / episode | IK failures / 
         "|---|---|---:|---:|---:|---|"]
 for f in sorted(Path(sys.argv[1]).glob("*.json")):
     r = json.loads(f.read_text())
-    run, model = f.stem.rsplit("_model", 1)[0].removesuffix("_best"), "best" if f.stem.endswith("best_model") else "final"
+    if "_checkpoints_model_" in f.stem:            # RUN_checkpoints_model_N_steps
+        run, n = f.stem.split("_checkpoints_model_")
+        model = f"at {int(n.removesuffix('_steps')):,} decisions"
+    else:
+        run, model = f.stem.rsplit("_model", 1)[0].removesuffix("_best"), "best" if f.stem.endswith("best_model") else "final"
     lo, hi = r["success_ci95"]
     st = r.get("stages", {})
     rows.append(f"| {run} | {model} | {100 * r['success_rate']:.0f}% ({100 * lo:.0f}–{100 * hi:.0f}) | "

@@ -17,7 +17,7 @@ for mode in EEDelta JointDelta; do
     --no-progress --json "results/planner_${mode}.json" --force
 done
 
-# The published models (the best final models of configs/sweeps/viapoint_reliable.yml)
+# The published models (the best final models of configs/sweeps/viapoint_demos300.yml)
 arm6r eval --env Arm6RBallGraspViaPointDense-v0 --policy models/sac_viapoint_dense.zip --episodes 500 \
   --seed 100000 --no-progress --json results/published_sac_viapoint_dense.json --force
 arm6r eval --env Arm6RBallGraspViaPoint-v0 --policy models/sac_her_viapoint.zip --episodes 500 \

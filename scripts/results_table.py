@@ -8,6 +8,8 @@
 import json
 from pathlib import Path
 
+import numpy as np
+
 R = Path(__file__).resolve().parents[1] / "results"
 
 
@@ -23,14 +25,24 @@ def row(label, r):
             f"{1e3 * r['mean_planning_time_s']:.2f} | {r['sim_time_s'] / r['episodes']:.2f} |")
 
 
-def sweep_table(name: str = "viapoint_reliable") -> str:
+def sweep_table(name: str = "viapoint_reliable", checkpoint: int = 10_000) -> str:
     """Per seed: evaluations during training (decisions and minutes to 50%/90%, final) and the
-    final model on 100 unseen episodes (results/sweeps/NAME/eval_unseen/*.json)."""
+    final model on 100 unseen episodes (results/sweeps/NAME/eval_unseen/*.json); where the
+    sweep's checkpoints after ``checkpoint`` decisions were evaluated too
+    (RUN_checkpoints_model_N_steps.json), a column with those and the minute they were taken."""
+    from arm6r_gym.agents.curves import load_curve
+
     folder = R / "sweeps" / name
     study = json.loads((folder / "study.json").read_text())
-    rows = ["| configuration | seed | decisions to 50% / 90% | minutes to 50% / 90% | final evaluation (30 ep.) "
-            "| unseen: final model (100 ep.) | unseen: IK failures / episode | unseen: decisions / episode |",
-            "|---|---:|---:|---:|---:|---:|---:|---:|"]
+    unseen = folder / "eval_unseen"
+    early = any(unseen.glob(f"*_checkpoints_model_{checkpoint}_steps.json"))
+    head = ("| configuration | seed | decisions to 50% / 90% | minutes to 50% / 90% | final evaluation (30 ep.) "
+            "| unseen: final model (100 ep.) | unseen: IK failures / episode | unseen: decisions / episode |")
+    rule = "|---|---:|---:|---:|---:|---:|---:|---:|"
+    if early:
+        head += f" unseen: at {checkpoint:,} decisions (minute) |"
+        rule += "---:|"
+    rows = [head, rule]
 
     def fmt(v, scale=1.0, pattern="{:,.0f}"):
         return "never" if v is None else pattern.format(v / scale)
@@ -38,17 +50,27 @@ def sweep_table(name: str = "viapoint_reliable") -> str:
     for c in study["configurations"]:
         label = _label(c["env_id"])
         for seed, s in c["per_seed"].items():
-            path = folder / "eval_unseen" / f"sac_{c['env_id']}_s{seed}_model.json"
+            run = f"sac_{c['env_id']}_s{seed}"
+            path = unseen / f"{run}_model.json"
             if s.get("final_success") is None or not path.exists():
-                rows.append(f"| {label} | {seed} | not run yet | | | | | |")
+                rows.append(f"| {label} | {seed} | not run yet | | | | | |" + (" |" if early else ""))
                 continue
             u = json.loads(path.read_text())
             lo, hi = u["success_ci95"]
-            rows.append(f"| {label} | {seed} | {fmt(s.get('decisions_to_50'))} / {fmt(s.get('decisions_to_90'))} | "
-                        f"{fmt(s.get('wall_s_to_50'), 60, '{:.1f}')} / {fmt(s.get('wall_s_to_90'), 60, '{:.1f}')} | "
-                        f"{100 * s['final_success']:.0f}% | "
-                        f"{100 * u['success_rate']:.0f}% ({100 * lo:.0f}–{100 * hi:.0f}) | "
-                        f"{u['ik_failures_per_episode']:.2f} | {u['mean_decisions']:.2f} |")
+            row = (f"| {label} | {seed} | {fmt(s.get('decisions_to_50'))} / {fmt(s.get('decisions_to_90'))} | "
+                   f"{fmt(s.get('wall_s_to_50'), 60, '{:.1f}')} / {fmt(s.get('wall_s_to_90'), 60, '{:.1f}')} | "
+                   f"{100 * s['final_success']:.0f}% | "
+                   f"{100 * u['success_rate']:.0f}% ({100 * lo:.0f}–{100 * hi:.0f}) | "
+                   f"{u['ik_failures_per_episode']:.2f} | {u['mean_decisions']:.2f} |")
+            if early:
+                cp = unseen / f"{run}_checkpoints_model_{checkpoint}_steps.json"
+                if cp.exists():
+                    curve = load_curve(folder / "runs" / run)      # the evaluation at the checkpoint's step
+                    minute = float(np.interp(checkpoint, curve["steps"], curve["wall"])) / 60
+                    row += f" {100 * json.loads(cp.read_text())['success_rate']:.0f}% ({minute:.1f}) |"
+                else:
+                    row += " |"
+            rows.append(row)
     return "\n".join(rows)
 
 
@@ -62,8 +84,6 @@ def study_table(name: str = "study") -> str:
     """Per configuration: the final models on 100 unseen episodes (mean and 95% CI across the
     seeds run so far, each seed's figure), the training evaluations' decisions and minutes
     to 90% per seed, and the unseen episodes' IK failures and decisions per episode."""
-    import numpy as np
-
     from arm6r_gym.agents.sweep import _ci95  # the sweep's own interval, on the unseen figures
 
     folder = R / "sweeps" / name

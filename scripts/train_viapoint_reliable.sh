@@ -13,7 +13,8 @@ out=runs/sweeps/$name
 if [ -d "$out" ]; then resume=--resume; else resume=; fi
 arm6r sweep "configs/sweeps/$name.yml" --out "$out" $resume
 scripts/keep_sweep_files.sh "$out"
-MODELS=model scripts/eval_sweep_models.sh "$out" 100 > "results/sweeps/$name/eval_unseen.md"
+# the final models, and the checkpoints after 10,000 decisions (the aim: 10 minutes)
+MODELS="model checkpoints/model_10000_steps" scripts/eval_sweep_models.sh "$out" 100 > "results/sweeps/$name/eval_unseen.md"
 python scripts/results_table.py --sweep "$name" > "results/sweeps/$name/table.md"
 arm6r plot curves --study "results/sweeps/$name" --out "docs/$name.png" --force
 [ "$name" = viapoint_demos300 ] || exit 0

@@ -55,3 +55,26 @@ def test_the_study_table_is_the_kept_unseen_evaluations():
         assert cells[1] == f"{len(success)} of {len(c['seeds'])}"
         assert cells[2].startswith(f"{100 * np.mean(success):.0f}%")
         assert cells[3] == ", ".join(f"{100 * s:.0f}%" for s in success)
+
+
+def test_the_sweep_tables_are_the_kept_unseen_evaluations():
+    """`scripts/results_table.py --sweep NAME` (the README's per-seed tables) against the
+    kept JSON files: every seed of every configuration has a row, and its unseen cell is
+    that seed's final model's success and 95% interval as `arm6r eval` wrote them."""
+    import json
+    import subprocess
+    import sys
+
+    for name in ("viapoint_reliable", "viapoint_demos300"):
+        folder = ROOT / "results" / "sweeps" / name
+        study = json.loads((folder / "study.json").read_text())
+        out = subprocess.run([sys.executable, str(ROOT / "scripts" / "results_table.py"), "--sweep", name],
+                             capture_output=True, text=True, check=True).stdout.splitlines()[2:]
+        seeds = [(c["env_id"], seed) for c in study["configurations"] for seed in c["per_seed"]]
+        assert len(out) == len(seeds) == 10, name
+        for line, (env_id, seed) in zip(out, seeds):
+            cells = line.strip("| ").split(" | ")
+            assert cells[1] == str(seed) and env_id.replace("Arm6RBallGrasp", "").replace("-v0", "") in cells[0]
+            u = json.loads((folder / "eval_unseen" / f"sac_{env_id}_s{seed}_model.json").read_text())
+            lo, hi = u["success_ci95"]
+            assert cells[5] == f"{100 * u['success_rate']:.0f}% ({100 * lo:.0f}–{100 * hi:.0f})", (name, line)

@@ -1,0 +1,19 @@
+env: Arm6RBallGraspViaPointDense-v0
+algo: sac
+out: /work/main/runs/sweeps/viapoint_demos300/runs/sac_Arm6RBallGraspViaPointDense-v0_s1
+timesteps: 60000
+seed: 1
+n_envs: null
+hp:
+- demos=300
+interpolation: quintic
+max_minutes: 20
+force: false
+resume: false
+allow_empty_buffer: false
+progress: false
+checkpoint_freq: 10000
+log_every: 0
+config: null
+device: cpu
+threads: 1
