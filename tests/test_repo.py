@@ -60,7 +60,8 @@ def test_the_study_table_is_the_kept_unseen_evaluations():
 def test_the_sweep_tables_are_the_kept_unseen_evaluations():
     """`scripts/results_table.py --sweep NAME` (the README's per-seed tables) against the
     kept JSON files: every seed of every configuration has a row, and its unseen cell is
-    that seed's final model's success and 95% interval as `arm6r eval` wrote them."""
+    that seed's final model's success and 95% interval as `arm6r eval` wrote them, and where
+    the checkpoint after 10,000 decisions was evaluated, its success."""
     import json
     import subprocess
     import sys
@@ -78,3 +79,8 @@ def test_the_sweep_tables_are_the_kept_unseen_evaluations():
             u = json.loads((folder / "eval_unseen" / f"sac_{env_id}_s{seed}_model.json").read_text())
             lo, hi = u["success_ci95"]
             assert cells[5] == f"{100 * u['success_rate']:.0f}% ({100 * lo:.0f}–{100 * hi:.0f})", (name, line)
+            early = folder / "eval_unseen" / f"sac_{env_id}_s{seed}_checkpoints_model_10000_steps.json"
+            if early.exists():              # the 10,000-decision checkpoint's column
+                assert cells[8].startswith(f"{100 * json.loads(early.read_text())['success_rate']:.0f}% ("), line
+            else:
+                assert len(cells) == 8, line
