@@ -15,9 +15,12 @@ mkdir -p "$dst"
 for run in "$src"/runs/*/; do
   for model in ${MODELS:-model best_model}; do
     # skip a model whose evaluation is newer than it (a resumed study evaluates only what is new)
-    [ -f "$run/$model.zip" ] && [ ! "$dst/$(basename "$run")_${model//\//_}.json" -nt "$run/$model.zip" ] && echo "$run $model"
+    # (an if, not &&: a skipped last model must not fail the loop, and so the pipeline)
+    if [ -f "$run/$model.zip" ] && [ ! "$dst/$(basename "$run")_${model//\//_}.json" -nt "$run/$model.zip" ]; then
+      echo "$run $model"
+    fi
   done
-done | xargs -P "${JOBS:-$(nproc)}" -L 1 bash -c '
+done | xargs -r -P "${JOBS:-$(nproc)}" -L 1 bash -c '
   run=$0; model=$1; name=$(basename "$run")
   env_id=$(sed -n "s/^env_id: //p" "$run/config.yml")
   OMP_NUM_THREADS=1 arm6r eval --env "$env_id" --policy "$run/$model.zip" --episodes '"$episodes"' \

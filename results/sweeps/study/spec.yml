@@ -1,6 +1,7 @@
 # The action-space study (issue 12, README "Results"): one algorithm (SAC with the
-# configs/train/sac.yml entries: 20 planner episodes in the buffer, entropy target -2 per
-# action dimension), every mode with the dense reward and with the sparse reward + HER, the
+# configs/train/sac.yml entries, entropy target -2 per action dimension, 20 planner
+# episodes in the buffer for every mode, pinned below: sac.yml now gives ViaPoint 300),
+# every mode with the dense reward and with the sparse reward + HER, the
 # same budget per run (20 minutes of wall time on one core, at most 60,000 decisions),
 # 5 seeds for ViaPoint, 3 for the others. Its ViaPoint runs are those of
 # configs/sweeps/viapoint_reliable.yml (same command, same seeds): copy that sweep's run
@@ -17,3 +18,4 @@ seeds_per_env:
   Arm6RBallGraspViaPoint-v0: [1, 2, 3, 4, 5]
 timesteps: 60000
 max_minutes: 20
+hp: {demos: 20}

@@ -1,0 +1,19 @@
+env: Arm6RBallGraspEEDelta-v0
+algo: sac
+out: /work/main/runs/sweeps/study/runs/sac_Arm6RBallGraspEEDelta-v0_s3
+timesteps: 60000
+seed: 3
+n_envs: null
+hp:
+- demos=20
+interpolation: quintic
+max_minutes: 20
+force: false
+resume: false
+allow_empty_buffer: false
+progress: false
+checkpoint_freq: 10000
+log_every: 0
+config: null
+device: cpu
+threads: 1
