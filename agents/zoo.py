@@ -48,7 +48,9 @@ def to_zoo(hp: dict) -> dict:
 
 def render(algo: str) -> str:
     """The zoo file's text for ``algo`` (every env id, in ENV_IDS order)."""
-    data = {env_id: to_zoo(load_hyperparams(algo, env_id)) for env_id in ENV_IDS}
+    # each entry's keys sorted: where merged (<<) keys land among a mapping's own keys differs
+    # between PyYAML releases (6.0.4 and 6.0.5), and the file must not depend on that
+    data = {env_id: dict(sorted(to_zoo(load_hyperparams(algo, env_id)).items())) for env_id in ENV_IDS}
     return _HEADER.format(algo=algo) + yaml.safe_dump(data, sort_keys=False, default_flow_style=None)
 
 

@@ -3,114 +3,114 @@
 #   python -m rl_zoo3.train --algo ppo --env ENV_ID --gym-packages arm6r_gym \
 #       -conf configs/zoo/ppo.yml
 Arm6RBallGraspViaPoint-v0:
-  policy: MultiInputPolicy
-  n_timesteps: 200000
-  n_envs: 2
-  n_steps: 512
   batch_size: 128
-  n_epochs: 10
-  learning_rate: 0.0003
-  gamma: 0.95
-  gae_lambda: 0.95
-  ent_coef: 0.0
   clip_range: 0.2
+  ent_coef: 0.0
+  gae_lambda: 0.95
+  gamma: 0.95
+  learning_rate: 0.0003
+  n_envs: 2
+  n_epochs: 10
+  n_steps: 512
+  n_timesteps: 200000
+  policy: MultiInputPolicy
   policy_kwargs:
     net_arch: [128, 128]
 Arm6RBallGraspViaPointDense-v0:
-  policy: MultiInputPolicy
-  n_timesteps: 200000
-  n_envs: 2
-  n_steps: 512
   batch_size: 128
-  n_epochs: 10
-  learning_rate: 0.0003
-  gamma: 0.95
-  gae_lambda: 0.95
-  ent_coef: 0.0
   clip_range: 0.2
+  ent_coef: 0.0
+  gae_lambda: 0.95
+  gamma: 0.95
+  learning_rate: 0.0003
+  n_envs: 2
+  n_epochs: 10
+  n_steps: 512
+  n_timesteps: 200000
+  policy: MultiInputPolicy
   policy_kwargs:
     net_arch: [128, 128]
 Arm6RBallGraspViaSequence-v0:
-  policy: MultiInputPolicy
-  n_timesteps: 200000
-  n_envs: 2
-  n_steps: 512
   batch_size: 128
-  n_epochs: 10
-  learning_rate: 0.0003
-  gamma: 0.0
-  gae_lambda: 0.95
-  ent_coef: 0.0
   clip_range: 0.2
+  ent_coef: 0.0
+  gae_lambda: 0.95
+  gamma: 0.0
+  learning_rate: 0.0003
+  n_envs: 2
+  n_epochs: 10
+  n_steps: 512
+  n_timesteps: 200000
+  policy: MultiInputPolicy
   policy_kwargs:
     net_arch: [128, 128]
 Arm6RBallGraspViaSequenceDense-v0:
-  policy: MultiInputPolicy
-  n_timesteps: 200000
-  n_envs: 2
-  n_steps: 512
   batch_size: 128
-  n_epochs: 10
-  learning_rate: 0.0003
-  gamma: 0.0
-  gae_lambda: 0.95
-  ent_coef: 0.0
   clip_range: 0.2
+  ent_coef: 0.0
+  gae_lambda: 0.95
+  gamma: 0.0
+  learning_rate: 0.0003
+  n_envs: 2
+  n_epochs: 10
+  n_steps: 512
+  n_timesteps: 200000
+  policy: MultiInputPolicy
   policy_kwargs:
     net_arch: [128, 128]
 Arm6RBallGraspEEDelta-v0:
-  policy: MultiInputPolicy
-  n_timesteps: 200000
-  n_envs: 2
-  n_steps: 512
   batch_size: 128
-  n_epochs: 10
-  learning_rate: 0.0003
-  gamma: 0.95
-  gae_lambda: 0.95
-  ent_coef: 0.0
   clip_range: 0.2
+  ent_coef: 0.0
+  gae_lambda: 0.95
+  gamma: 0.95
+  learning_rate: 0.0003
+  n_envs: 2
+  n_epochs: 10
+  n_steps: 512
+  n_timesteps: 200000
+  policy: MultiInputPolicy
   policy_kwargs:
     net_arch: [128, 128]
 Arm6RBallGraspEEDeltaDense-v0:
-  policy: MultiInputPolicy
-  n_timesteps: 200000
-  n_envs: 2
-  n_steps: 512
   batch_size: 128
-  n_epochs: 10
-  learning_rate: 0.0003
-  gamma: 0.95
-  gae_lambda: 0.95
-  ent_coef: 0.0
   clip_range: 0.2
+  ent_coef: 0.0
+  gae_lambda: 0.95
+  gamma: 0.95
+  learning_rate: 0.0003
+  n_envs: 2
+  n_epochs: 10
+  n_steps: 512
+  n_timesteps: 200000
+  policy: MultiInputPolicy
   policy_kwargs:
     net_arch: [128, 128]
 Arm6RBallGraspJointDelta-v0:
-  policy: MultiInputPolicy
-  n_timesteps: 200000
-  n_envs: 2
-  n_steps: 512
   batch_size: 128
-  n_epochs: 10
-  learning_rate: 0.0003
-  gamma: 0.95
-  gae_lambda: 0.95
-  ent_coef: 0.0
   clip_range: 0.2
+  ent_coef: 0.0
+  gae_lambda: 0.95
+  gamma: 0.95
+  learning_rate: 0.0003
+  n_envs: 2
+  n_epochs: 10
+  n_steps: 512
+  n_timesteps: 200000
+  policy: MultiInputPolicy
   policy_kwargs:
     net_arch: [128, 128]
 Arm6RBallGraspJointDeltaDense-v0:
-  policy: MultiInputPolicy
-  n_timesteps: 200000
-  n_envs: 2
-  n_steps: 512
   batch_size: 128
-  n_epochs: 10
-  learning_rate: 0.0003
-  gamma: 0.95
-  gae_lambda: 0.95
-  ent_coef: 0.0
   clip_range: 0.2
+  ent_coef: 0.0
+  gae_lambda: 0.95
+  gamma: 0.95
+  learning_rate: 0.0003
+  n_envs: 2
+  n_epochs: 10
+  n_steps: 512
+  n_timesteps: 200000
+  policy: MultiInputPolicy
   policy_kwargs:
     net_arch: [128, 128]

@@ -3,138 +3,138 @@
 #   python -m rl_zoo3.train --algo sac --env ENV_ID --gym-packages arm6r_gym \
 #       -conf configs/zoo/sac.yml
 Arm6RBallGraspViaPoint-v0:
-  policy: MultiInputPolicy
-  n_timesteps: 50000
-  n_envs: 1
-  learning_rate: 0.001
-  buffer_size: 200000
   batch_size: 256
-  gamma: 0.9
-  tau: 0.02
-  learning_starts: 500
-  train_freq: 1
-  gradient_steps: 1
+  buffer_size: 200000
   ent_coef: auto
+  gamma: 0.9
+  gradient_steps: 1
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 50000
+  policy: MultiInputPolicy
   policy_kwargs:
     net_arch: [256, 256]
-  target_entropy: -10.0
   replay_buffer_class: HerReplayBuffer
   replay_buffer_kwargs: {n_sampled_goal: 4, goal_selection_strategy: future}
+  target_entropy: -10.0
+  tau: 0.02
+  train_freq: 1
 Arm6RBallGraspViaPointDense-v0:
-  policy: MultiInputPolicy
-  n_timesteps: 50000
-  n_envs: 1
-  learning_rate: 0.001
-  buffer_size: 200000
   batch_size: 256
+  buffer_size: 200000
+  ent_coef: auto
   gamma: 0.9
-  tau: 0.02
-  learning_starts: 500
-  train_freq: 1
   gradient_steps: 1
-  ent_coef: auto
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 50000
+  policy: MultiInputPolicy
   policy_kwargs:
     net_arch: [256, 256]
   target_entropy: -10.0
+  tau: 0.02
+  train_freq: 1
 Arm6RBallGraspViaSequence-v0:
-  policy: MultiInputPolicy
-  n_timesteps: 50000
-  n_envs: 1
-  learning_rate: 0.001
-  buffer_size: 200000
   batch_size: 256
-  gamma: 0.0
-  tau: 0.02
-  learning_starts: 500
-  train_freq: 1
-  gradient_steps: 1
+  buffer_size: 200000
   ent_coef: auto
+  gamma: 0.0
+  gradient_steps: 1
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 50000
+  policy: MultiInputPolicy
   policy_kwargs:
     net_arch: [256, 256]
-  target_entropy: -30.0
   replay_buffer_class: HerReplayBuffer
   replay_buffer_kwargs: {n_sampled_goal: 4, goal_selection_strategy: future}
+  target_entropy: -30.0
+  tau: 0.02
+  train_freq: 1
 Arm6RBallGraspViaSequenceDense-v0:
-  policy: MultiInputPolicy
-  n_timesteps: 50000
-  n_envs: 1
-  learning_rate: 0.001
-  buffer_size: 200000
   batch_size: 256
-  gamma: 0.0
-  tau: 0.02
-  learning_starts: 500
-  train_freq: 1
-  gradient_steps: 1
+  buffer_size: 200000
   ent_coef: auto
+  gamma: 0.0
+  gradient_steps: 1
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 50000
+  policy: MultiInputPolicy
   policy_kwargs:
     net_arch: [256, 256]
   target_entropy: -30.0
+  tau: 0.02
+  train_freq: 1
 Arm6RBallGraspEEDelta-v0:
-  policy: MultiInputPolicy
-  n_timesteps: 300000
-  n_envs: 1
-  learning_rate: 0.001
-  buffer_size: 200000
   batch_size: 256
-  gamma: 0.95
-  tau: 0.02
-  learning_starts: 500
-  train_freq: 1
-  gradient_steps: 1
+  buffer_size: 200000
   ent_coef: auto
+  gamma: 0.95
+  gradient_steps: 1
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 300000
+  policy: MultiInputPolicy
   policy_kwargs:
     net_arch: [256, 256]
-  target_entropy: -10.0
   replay_buffer_class: HerReplayBuffer
   replay_buffer_kwargs: {n_sampled_goal: 4, goal_selection_strategy: future}
+  target_entropy: -10.0
+  tau: 0.02
+  train_freq: 1
 Arm6RBallGraspEEDeltaDense-v0:
-  policy: MultiInputPolicy
-  n_timesteps: 300000
-  n_envs: 1
-  learning_rate: 0.001
-  buffer_size: 200000
   batch_size: 256
-  gamma: 0.95
-  tau: 0.02
-  learning_starts: 500
-  train_freq: 1
-  gradient_steps: 1
+  buffer_size: 200000
   ent_coef: auto
+  gamma: 0.95
+  gradient_steps: 1
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 300000
+  policy: MultiInputPolicy
   policy_kwargs:
     net_arch: [256, 256]
   target_entropy: -10.0
-Arm6RBallGraspJointDelta-v0:
-  policy: MultiInputPolicy
-  n_timesteps: 300000
-  n_envs: 1
-  learning_rate: 0.001
-  buffer_size: 200000
-  batch_size: 256
-  gamma: 0.95
   tau: 0.02
-  learning_starts: 500
   train_freq: 1
-  gradient_steps: 1
+Arm6RBallGraspJointDelta-v0:
+  batch_size: 256
+  buffer_size: 200000
   ent_coef: auto
+  gamma: 0.95
+  gradient_steps: 1
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 300000
+  policy: MultiInputPolicy
   policy_kwargs:
     net_arch: [256, 256]
-  target_entropy: -14.0
   replay_buffer_class: HerReplayBuffer
   replay_buffer_kwargs: {n_sampled_goal: 4, goal_selection_strategy: future}
-Arm6RBallGraspJointDeltaDense-v0:
-  policy: MultiInputPolicy
-  n_timesteps: 300000
-  n_envs: 1
-  learning_rate: 0.001
-  buffer_size: 200000
-  batch_size: 256
-  gamma: 0.95
+  target_entropy: -14.0
   tau: 0.02
-  learning_starts: 500
   train_freq: 1
-  gradient_steps: 1
+Arm6RBallGraspJointDeltaDense-v0:
+  batch_size: 256
+  buffer_size: 200000
   ent_coef: auto
+  gamma: 0.95
+  gradient_steps: 1
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 300000
+  policy: MultiInputPolicy
   policy_kwargs:
     net_arch: [256, 256]
   target_entropy: -14.0
+  tau: 0.02
+  train_freq: 1

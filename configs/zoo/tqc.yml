@@ -3,120 +3,120 @@
 #   python -m rl_zoo3.train --algo tqc --env ENV_ID --gym-packages arm6r_gym \
 #       -conf configs/zoo/tqc.yml
 Arm6RBallGraspViaPoint-v0:
-  policy: MultiInputPolicy
-  n_timesteps: 50000
-  n_envs: 1
-  learning_rate: 0.001
-  buffer_size: 200000
   batch_size: 256
+  buffer_size: 200000
   gamma: 0.9
-  tau: 0.02
+  learning_rate: 0.001
   learning_starts: 500
-  top_quantiles_to_drop_per_net: 2
+  n_envs: 1
+  n_timesteps: 50000
+  policy: MultiInputPolicy
   policy_kwargs:
     net_arch: [256, 256]
     n_critics: 2
   replay_buffer_class: HerReplayBuffer
   replay_buffer_kwargs: {n_sampled_goal: 4, goal_selection_strategy: future}
+  tau: 0.02
+  top_quantiles_to_drop_per_net: 2
 Arm6RBallGraspViaPointDense-v0:
-  policy: MultiInputPolicy
-  n_timesteps: 50000
-  n_envs: 1
-  learning_rate: 0.001
-  buffer_size: 200000
   batch_size: 256
+  buffer_size: 200000
   gamma: 0.9
-  tau: 0.02
+  learning_rate: 0.001
   learning_starts: 500
-  top_quantiles_to_drop_per_net: 2
+  n_envs: 1
+  n_timesteps: 50000
+  policy: MultiInputPolicy
   policy_kwargs:
     net_arch: [256, 256]
     n_critics: 2
+  tau: 0.02
+  top_quantiles_to_drop_per_net: 2
 Arm6RBallGraspViaSequence-v0:
-  policy: MultiInputPolicy
-  n_timesteps: 50000
-  n_envs: 1
-  learning_rate: 0.001
-  buffer_size: 200000
   batch_size: 256
+  buffer_size: 200000
   gamma: 0.0
-  tau: 0.02
+  learning_rate: 0.001
   learning_starts: 500
-  top_quantiles_to_drop_per_net: 2
+  n_envs: 1
+  n_timesteps: 50000
+  policy: MultiInputPolicy
   policy_kwargs:
     net_arch: [256, 256]
     n_critics: 2
+  tau: 0.02
+  top_quantiles_to_drop_per_net: 2
 Arm6RBallGraspViaSequenceDense-v0:
-  policy: MultiInputPolicy
-  n_timesteps: 50000
-  n_envs: 1
-  learning_rate: 0.001
-  buffer_size: 200000
   batch_size: 256
+  buffer_size: 200000
   gamma: 0.0
-  tau: 0.02
+  learning_rate: 0.001
   learning_starts: 500
-  top_quantiles_to_drop_per_net: 2
+  n_envs: 1
+  n_timesteps: 50000
+  policy: MultiInputPolicy
   policy_kwargs:
     net_arch: [256, 256]
     n_critics: 2
+  tau: 0.02
+  top_quantiles_to_drop_per_net: 2
 Arm6RBallGraspEEDelta-v0:
-  policy: MultiInputPolicy
-  n_timesteps: 300000
-  n_envs: 1
-  learning_rate: 0.001
-  buffer_size: 200000
   batch_size: 256
+  buffer_size: 200000
   gamma: 0.95
-  tau: 0.02
+  learning_rate: 0.001
   learning_starts: 500
-  top_quantiles_to_drop_per_net: 2
+  n_envs: 1
+  n_timesteps: 300000
+  policy: MultiInputPolicy
   policy_kwargs:
     net_arch: [256, 256]
     n_critics: 2
   replay_buffer_class: HerReplayBuffer
   replay_buffer_kwargs: {n_sampled_goal: 4, goal_selection_strategy: future}
+  tau: 0.02
+  top_quantiles_to_drop_per_net: 2
 Arm6RBallGraspEEDeltaDense-v0:
-  policy: MultiInputPolicy
-  n_timesteps: 300000
-  n_envs: 1
-  learning_rate: 0.001
-  buffer_size: 200000
   batch_size: 256
+  buffer_size: 200000
   gamma: 0.95
-  tau: 0.02
+  learning_rate: 0.001
   learning_starts: 500
-  top_quantiles_to_drop_per_net: 2
+  n_envs: 1
+  n_timesteps: 300000
+  policy: MultiInputPolicy
   policy_kwargs:
     net_arch: [256, 256]
     n_critics: 2
-Arm6RBallGraspJointDelta-v0:
-  policy: MultiInputPolicy
-  n_timesteps: 300000
-  n_envs: 1
-  learning_rate: 0.001
-  buffer_size: 200000
-  batch_size: 256
-  gamma: 0.95
   tau: 0.02
-  learning_starts: 500
   top_quantiles_to_drop_per_net: 2
+Arm6RBallGraspJointDelta-v0:
+  batch_size: 256
+  buffer_size: 200000
+  gamma: 0.95
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 300000
+  policy: MultiInputPolicy
   policy_kwargs:
     net_arch: [256, 256]
     n_critics: 2
   replay_buffer_class: HerReplayBuffer
   replay_buffer_kwargs: {n_sampled_goal: 4, goal_selection_strategy: future}
-Arm6RBallGraspJointDeltaDense-v0:
-  policy: MultiInputPolicy
-  n_timesteps: 300000
-  n_envs: 1
-  learning_rate: 0.001
-  buffer_size: 200000
-  batch_size: 256
-  gamma: 0.95
   tau: 0.02
-  learning_starts: 500
   top_quantiles_to_drop_per_net: 2
+Arm6RBallGraspJointDeltaDense-v0:
+  batch_size: 256
+  buffer_size: 200000
+  gamma: 0.95
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 300000
+  policy: MultiInputPolicy
   policy_kwargs:
     net_arch: [256, 256]
     n_critics: 2
+  tau: 0.02
+  top_quantiles_to_drop_per_net: 2
