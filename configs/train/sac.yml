@@ -22,10 +22,10 @@ defaults: &defaults
 her: &her
   her: {n_sampled_goal: 4, goal_selection_strategy: future}
 
-# ViaPoint (issue 12): 20 planner episodes in the replay buffer before learning (exploration
-# seldom finds a grasp alone), and an entropy target of -2 per action dimension (SB3's
-# default, -1, leaves the via-points' spread wider than the 3 cm the task needs).
-# (The anchor's name is historical: every mode below uses it.)
+# Every mode (issue 12): planner episodes in the replay buffer before learning (exploration
+# seldom finds a grasp alone; 20 here, ViaPoint overrides it with 300 below), and an entropy
+# target of -2 per action dimension (SB3's default, -1, leaves the via-points' spread wider
+# than the 3 cm the task needs). (The anchor's name is historical: every mode below uses it.)
 viapoint: &viapoint
   demos: 20
   target_entropy: -10.0
