@@ -18,7 +18,7 @@ from arm6r_gym.envs.robot import Robot, top_down_pose
 from arm6r_gym.envs.task import BallGraspTask, SpawnRegion
 from arm6r_gym.kinematics import BRANCH_NAMES
 from arm6r_gym.robot import Arm6R
-from arm6r_gym.sim import Simulator
+from arm6r_gym.sim import SOLVER_ITERATIONS, Simulator
 
 __all__ = ["Arm6RBallGraspEnv", "HOME_HAND_POSITION", "observe"]
 
@@ -114,6 +114,9 @@ class Arm6RBallGraspEnv(gym.Env):
       ``setpoint_period`` (None: planned motions reach the motors as a setpoint every physics
       step, the servo rate; 0.05 gives the 50 ms staircase, for comparison only),
       ``servo_ramp`` (True: a low-level target is fed as a ramp over its control period),
+      ``solver_iterations`` (50: PyBullet's constraint-solver iterations per physics step;
+      fewer run faster, but the fingers sink into the ball and it slips in the hand, README
+      "Speed and accuracy"),
       ``ik_penalty`` (0.1), ``terminate_on_success`` (True), ``render_mode``,
       ``render_width``/``render_height``;
     * ``obs_mode``: "state" (default), "rgb" (a camera image instead of the state vector)
@@ -126,10 +129,11 @@ class Arm6RBallGraspEnv(gym.Env):
 
     Every argument is checked at make time (``ValueError``/``TypeError`` naming it):
     ``control_period`` in (0, 1] s and a whole number of physics steps, ``physics_hz`` in
-    [10, 10000], ``render_width``/``render_height`` integers in [1, 4096], ``n_points`` in
-    [1, 100], ``ik_penalty`` >= 0, flags True/False. ``reset(options=...)`` takes None or an
-    empty dict. The env owns a live PyBullet world: ``copy.deepcopy`` and ``pickle`` raise
-    ``TypeError`` (pass a constructor, as ``SubprocVecEnv`` and ``gymnasium.make_vec`` take).
+    [10, 10000], ``solver_iterations`` an integer in [1, 1000], ``render_width``/``render_height``
+    integers in [1, 4096], ``n_points`` in [1, 100], ``ik_penalty`` >= 0, flags True/False.
+    ``reset(options=...)`` takes None or an empty dict. The env owns a live PyBullet world:
+    ``copy.deepcopy`` and ``pickle`` raise ``TypeError`` (pass a constructor, as
+    ``SubprocVecEnv`` and ``gymnasium.make_vec`` take).
 
     ## Info
 
@@ -161,8 +165,9 @@ class Arm6RBallGraspEnv(gym.Env):
                  action_mode_kwargs: dict | None = None,
                  robot_config: str | Path | None = None, control_period: float = 0.05,
                  physics_hz: float = 240.0, setpoint_period: float | None = None, servo_ramp: bool = True,
-                 ik_penalty: float = 0.1, terminate_on_success: bool = True, render_width: int = 480,
-                 render_height: int = 360, timing_info: bool = False, obs_mode: str = "state",
+                 solver_iterations: int = SOLVER_ITERATIONS, ik_penalty: float = 0.1,
+                 terminate_on_success: bool = True, render_width: int = 480, render_height: int = 360,
+                 timing_info: bool = False, obs_mode: str = "state",
                  image_size: tuple[int, int] = (84, 84), camera: dict | None = None):
         if action_mode not in ACTION_MODES:
             raise ValueError(f"action_mode must be one of {sorted(ACTION_MODES)}, got {action_mode!r}")
@@ -171,7 +176,7 @@ class Arm6RBallGraspEnv(gym.Env):
                              f"got {render_mode!r}")
         _check_make_kwargs(control_period=control_period, physics_hz=physics_hz, ik_penalty=ik_penalty,
                            render_width=render_width, render_height=render_height,
-                           setpoint_period=setpoint_period,
+                           setpoint_period=setpoint_period, solver_iterations=solver_iterations,
                            flags={"terminate_on_success": terminate_on_success, "timing_info": timing_info,
                                   "servo_ramp": servo_ramp})
         if obs_mode not in OBS_MODES:
@@ -197,7 +202,7 @@ class Arm6RBallGraspEnv(gym.Env):
         self.timing_info = timing_info
         self.sim = Simulator(self.arm, gui=render_mode == "human", physics_hz=physics_hz,
                              control_period=control_period, setpoint_period=setpoint_period,
-                             servo_ramp=servo_ramp)
+                             servo_ramp=servo_ramp, solver_iterations=int(solver_iterations))
         self.robot = Robot(self.arm, self.sim, interpolation=interpolation)
         self.task = BallGraspTask(reward_type=reward_type, sim=self.sim, ik_penalty=ik_penalty,
                                   spawn=SpawnRegion())
@@ -317,7 +322,7 @@ MAX_RENDER_SIDE = 4096
 
 
 def _check_make_kwargs(*, control_period, physics_hz, ik_penalty, render_width, render_height,
-                       setpoint_period, flags) -> None:
+                       setpoint_period, solver_iterations, flags) -> None:
     """Every numeric ``gym.make`` argument checked before anything is built; the error names it."""
     def real(name, value):
         if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
@@ -338,6 +343,7 @@ def _check_make_kwargs(*, control_period, physics_hz, ik_penalty, render_width, 
         raise ValueError(f"physics_hz must be in [10, 10000], got {physics_hz!r}")
     if not real("ik_penalty", ik_penalty) >= 0:
         raise ValueError(f"ik_penalty must be >= 0, got {ik_penalty!r}")
+    integer("solver_iterations", solver_iterations, 1, 1000)
     integer("render_width", render_width, 1, MAX_RENDER_SIDE)
     integer("render_height", render_height, 1, MAX_RENDER_SIDE)
     if setpoint_period is not None and not 0 < real("setpoint_period", setpoint_period) <= control_period:

@@ -292,7 +292,8 @@ def test_plan_refuses_segments_below_the_minimum_and_huge_sample_counts():
     ({"control_period": float("nan")}, "control_period"), ({"physics_hz": float("inf")}, "physics_hz"),
     ({"physics_hz": 1e9}, "physics_hz"), ({"ik_penalty": -1.0}, "ik_penalty"), ({"n_points": 0}, "n_points"),
     ({"control_period": "0.05"}, "control_period"), ({"timing_info": "yes"}, "timing_info"),
-    ({"render_width": 2.5}, "render_width"),
+    ({"render_width": 2.5}, "render_width"), ({"solver_iterations": 0}, "solver_iterations"),
+    ({"solver_iterations": 12.5}, "solver_iterations"), ({"solver_iterations": True}, "solver_iterations"),
 ])
 def test_make_kwargs_are_validated_naming_the_argument(kwargs, name):
     with pytest.raises((ValueError, TypeError), match=name):

@@ -113,6 +113,27 @@ def test_gripper_closes_on_a_ball_at_H_and_lifts_it_without_slipping(arm, sim):
     assert sim.ball_touches_fingers()
 
 
+@pytest.mark.parametrize("hz", [120, 240, 480])
+def test_the_position_loop_has_the_same_bandwidth_at_every_physics_rate(arm, hz):
+    """PyBullet's position gain is per physics step: with kp = POSITION_BANDWIDTH / hz the
+    motor closes that fraction of a held position error each step, so the error left after t
+    is (1 - kp)^(hz t), ~exp(-24 t) whatever the rate (a fixed 0.1 would leave 0.53, 0.28 and
+    0.08 after 50 ms at 120, 240 and 480 Hz)."""
+    from arm6r_gym.sim.world import POSITION_BANDWIDTH
+
+    sim = Simulator(arm, physics_hz=hz)
+    q0 = arm.ik_closest(arm.pose(0.45, 0.0, 0.25, np.pi, 0, 0), np.zeros(6))
+    sim.reset(q0, ball_position=[1.5, 1.5, 0.025])
+    sim.hold(0.5)
+    start, step = sim.joint_state()[0][5], 0.02
+    sim.set_joint_targets(sim.setpoint + np.array([0, 0, 0, 0, 0, step]), np.zeros(6))
+    sim.step(int(hz * 0.05))
+    left = (start + step - sim.joint_state()[0][5]) / step
+    sim.close()
+    assert left == pytest.approx((1 - POSITION_BANDWIDTH / hz) ** (hz * 0.05), abs=0.01)
+    assert left == pytest.approx(np.exp(-POSITION_BANDWIDTH * 0.05), abs=0.045)
+
+
 def test_save_and_restore_state(arm, sim):
     q = random_joints(arm, 1, seed=12)[0]
     sim.reset(q, ball_position=[0.5, 0, 0.025])

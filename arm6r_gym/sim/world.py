@@ -14,7 +14,6 @@ import sys
 import tempfile
 import time
 from dataclasses import dataclass, field
-from operator import mul, sub
 
 import numpy as np
 
@@ -44,6 +43,19 @@ HOLD_INTEGRAL_GAIN = 0.8
 BALL_RADIUS = 0.025
 SERVO_INTEGRAL_GAIN = 0.2
 BIAS_LIMIT = 0.1
+#: Iterations of PyBullet's constraint solver per physics step (motors, joint stops, contacts).
+#: The grasp needs them: with 50 the fingers closed on the ball stand 0.05 mm off its
+#: diameter and it moves 0.4-0.5 mm in the hand over a 0.10 m lift; with 30 or fewer they sink
+#: 1.3-4.8 mm into it and it slips 4-15 mm (free motion would do with 10). README "Speed and
+#: accuracy", benchmarks/pipeline_levers.py.
+SOLVER_ITERATIONS = 50
+#: Position bandwidth of the joint motors, 1/s. PyBullet's POSITION_CONTROL gain is per
+#: physics step (the motor closes ``kp`` of the position error each step), so the simulator
+#: sets ``kp = POSITION_BANDWIDTH / physics_hz`` (0.1 at 240 Hz; at most 1, the whole error
+#: in one step): another physics rate changes the integration step, not the controller.
+POSITION_BANDWIDTH = 24.0
+#: The same for the finger motors (gain 0.3 at 240 Hz).
+FINGER_BANDWIDTH = 72.0
 
 
 @dataclass
@@ -107,7 +119,9 @@ class Simulator:
 
     arm: the :class:`Arm6R` to build (its URDF is generated); gui: open the PyBullet GUI
     instead of DIRECT; physics_hz: physics rate (240 Hz); control_period: setpoint period
-    of the joint PD controllers, s; ball_radius (m), ball_mass (kg).
+    of the joint PD controllers, s; ball_radius (m), ball_mass (kg); kp, kd: the motors'
+    per-step position and velocity gains (kp default ``POSITION_BANDWIDTH / physics_hz``);
+    solver_iterations: PyBullet's constraint-solver iterations per physics step.
 
     The joints run PyBullet's PD position motors (``POSITION_CONTROL`` with position and
     velocity setpoints, gains ``kp``/``kd``, torque capped at the arm's ``max_effort``).
@@ -119,13 +133,18 @@ class Simulator:
 
     def __init__(self, arm: Arm6R, gui: bool = False, physics_hz: float = 240.0,
                  control_period: float = 0.05, ball_radius: float = BALL_RADIUS,
-                 ball_mass: float = 0.05, kp: float = 0.1, kd: float = 1.0,
-                 solver_iterations: int = 50, setpoint_period: float | None = None,
+                 ball_mass: float = 0.05, kp: float | None = None, kd: float = 1.0,
+                 solver_iterations: int = SOLVER_ITERATIONS, setpoint_period: float | None = None,
                  servo_ramp: bool = True):
         n_sub = control_period * physics_hz
         if abs(n_sub - round(n_sub)) > 1e-9 or round(n_sub) < 1:
             raise ValueError(f"control_period {control_period} s must be a whole number of "
                              f"physics steps at {physics_hz} Hz")
+        if isinstance(solver_iterations, bool) or not isinstance(solver_iterations, (int, np.integer)) \
+                or solver_iterations < 1:
+            raise ValueError(f"solver_iterations must be a whole number >= 1, got {solver_iterations!r}")
+        #: constraint-solver iterations per physics step
+        self.solver_iterations = int(solver_iterations)
         n_set = 1.0 if setpoint_period is None else setpoint_period * physics_hz
         if not math.isfinite(n_set) or abs(n_set - round(n_set)) > 1e-9 or round(n_set) < 1:
             raise ValueError(f"setpoint_period {setpoint_period} s must be a whole number of "
@@ -144,7 +163,8 @@ class Simulator:
         self.control_period = control_period
         self.substeps = int(round(n_sub))
         self.ball_radius = ball_radius
-        self.kp, self.kd = kp, kd
+        self.kp, self.kd = (min(1.0, POSITION_BANDWIDTH / physics_hz) if kp is None else kp), kd
+        self._finger_gain = min(1.0, FINGER_BANDWIDTH / physics_hz)
         self.gui = gui
         self._closed = False
         if gui and sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
@@ -161,7 +181,7 @@ class Simulator:
                                    "setJointMotorControlArray", "setJointMotorControl2")}
         c.setTimeStep(self.physics_dt)
         c.setGravity(0, 0, -9.81)
-        c.setPhysicsEngineParameter(numSolverIterations=solver_iterations, deterministicOverlappingPairs=1)
+        c.setPhysicsEngineParameter(numSolverIterations=self.solver_iterations, deterministicOverlappingPairs=1)
         with self.no_rendering():
             self._build(ball_mass)
         self.time = 0.0
@@ -266,8 +286,8 @@ class Simulator:
             if outer is not None:
                 outer.extend(records)
             self.meter.records = outer
-            out["torques"] = np.array([r[0] for r in records]).reshape(-1, 6)
-            out["qd"] = np.array([r[1] for r in records]).reshape(-1, 6)
+            out["torques"] = np.concatenate([r[0] for r in records]) if records else np.zeros((0, 6))
+            out["qd"] = np.concatenate([r[1] for r in records]) if records else np.zeros((0, 6))
 
     def place_ball(self, position) -> None:
         """Put the ball at ``position`` (m), at rest."""
@@ -395,7 +415,7 @@ class Simulator:
         for j in self.finger_ids:
             self._fast["setJointMotorControl2"](self.robot, j, pybullet.POSITION_CONTROL,
                                               targetPosition=target, force=g.force,
-                                              maxVelocity=g.speed, positionGain=0.3, velocityGain=1.0)
+                                              maxVelocity=g.speed, positionGain=self._finger_gain, velocityGain=1.0)
 
     def step(self, n: int = 1) -> None:
         """Advance the physics by n steps of 1/physics_hz s, setpoints unchanged."""
@@ -404,19 +424,20 @@ class Simulator:
     def _run(self, n: int, q_targets=None, qd_targets=None, every: int = 1) -> np.ndarray:
         """The one stepping path: ``n`` physics steps; before step ``k`` with ``k % every ==
         0`` the motors get setpoint ``k // every`` of ``q_targets`` ((m, 6) rad, the bias of
-        the integral loop added) and ``qd_targets`` (m lists of 6). After every step the torque meter reads
-        the motors (unless ``metering`` is off). ``physics_wall`` accumulates the wall time
-        inside ``stepSimulation`` (for the overhead benchmark). Returns the measured joints
+        the integral loop added) and ``qd_targets`` (m lists of 6). After every step the
+        torque meter reads the motors (unless ``metering`` is off); the readings are reduced
+        with NumPy once the run ends. ``physics_wall`` accumulates the wall time inside
+        ``stepSimulation`` (for the overhead benchmark). Returns the measured joints
         (n // substeps, 6) at the end of every control period of the run."""
         fast = self._fast
         step, states_of = fast["stepSimulation"], fast["getJointStates"]
-        robot, joints, meter, dt, substeps = self.robot, self.joint_ids, self.meter, self.physics_dt, self.substeps
+        robot, joints, meter, substeps = self.robot, self.joint_ids, self.meter, self.substeps
         if q_targets is not None:
             control = self._control
             q_targets = (np.asarray(q_targets, dtype=float) + self._bias).tolist()
-        measured = []
-        peak, peak_step, work, last = meter.peak, meter.peak_step, meter.work, meter.last
-        records, metering = meter.records, self.metering or meter.records is not None
+        measured, taus, qds = [], [], []
+        metering = self.metering or meter.records is not None
+        callback, phase = self.on_control_period, self._period_step
         clock = time.perf_counter
         stepping = 0.0
         states = None
@@ -430,30 +451,39 @@ class Simulator:
             boundary = (k + 1) % substeps == 0
             if metering:
                 states = states_of(robot, joints)
-                tau = [s[3] for s in states]
-                qd = [s[1] for s in states]
-                peak = max(peak, max(map(abs, tau)))
-                work += dt * sum(map(abs, map(mul, tau, qd)))
-                if last is not None:
-                    peak_step = max(peak_step, max(map(abs, map(sub, tau, last))))
-                last = tau
-                if records is not None:
-                    records.append((tau, qd))
+                _, qd, _, tau = zip(*states)
+                taus.append(tau)
+                qds.append(qd)
             elif boundary or k == n - 1:
                 states = states_of(robot, joints)
             if boundary:
                 measured.append([s[0] for s in states])
-            if self.on_control_period is not None and (self._period_step + k + 1) % substeps == 0:
+            if callback is not None and (phase + k + 1) % substeps == 0:
                 self._cache.clear()
-                self.on_control_period()
-        meter.peak, meter.peak_step, meter.work, meter.last = peak, peak_step, work, last
-        self._period_step = (self._period_step + n) % substeps
+                callback()
+        if taus:
+            self._meter_update(np.array(taus), np.array(qds))
+        self._period_step = (phase + n) % substeps
         self.physics_wall += stepping
-        self.time += n * dt
+        self.time += n * self.physics_dt
         self._cache.clear()
         if states is not None:
             self._cache["joints"] = (np.array([s[0] for s in states]), np.array([s[1] for s in states]))
         return np.array(measured).reshape(-1, 6)
+
+    def _meter_update(self, tau: np.ndarray, qd: np.ndarray) -> None:
+        """Fold the torques (S, 6) N·m and velocities (S, 6) rad/s of S physics steps into the meter."""
+        meter = self.meter
+        abs_tau = np.abs(tau)
+        meter.peak = max(meter.peak, float(abs_tau.max()))
+        meter.work += self.physics_dt * float(np.abs(tau * qd).sum())
+        steps = np.abs(np.diff(tau, axis=0)).max() if len(tau) > 1 else 0.0
+        if meter.last is not None:
+            steps = max(steps, np.abs(tau[0] - meter.last).max())
+        meter.peak_step = max(meter.peak_step, float(steps))
+        meter.last = tau[-1].copy()
+        if meter.records is not None:
+            meter.records.append((tau, qd))
 
     def hold(self, duration: float) -> float:
         """Hold the last position setpoint for ``duration`` s (whole control periods), with the
