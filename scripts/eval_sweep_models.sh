@@ -23,8 +23,10 @@ for run in "$src"/runs/*/; do
 done | xargs -r -P "${JOBS:-$(nproc)}" -L 1 bash -c '
   run=$0; model=$1; name=$(basename "$run")
   env_id=$(sed -n "s/^env_id: //p" "$run/config.yml")
+  # the env options the run trained with (e.g. a pinned solver_iterations), as one YAML mapping
+  env_kwargs=$(python -c "import sys, json, yaml; print(json.dumps(yaml.safe_load(open(sys.argv[1])).get(\"env_kwargs\") or {}))" "$run/config.yml")
   OMP_NUM_THREADS=1 arm6r eval --env "$env_id" --policy "$run/$model.zip" --episodes '"$episodes"' \
-    --seed 100000 --no-progress --json "'"$dst"'/${name}_${model//\//_}.json" --force > /dev/null
+    --env-kwargs "$env_kwargs" --seed 100000 --no-progress --json "'"$dst"'/${name}_${model//\//_}.json" --force > /dev/null
   echo "evaluated $name/$model" >&2'
 
 python - "$dst" <<'PY'
