@@ -230,6 +230,31 @@ def _measure_mode(mode: str, n: int, use_policy: bool, metering: bool = True, **
     return out
 
 
+def _overhead_floor_row(n: int = 500) -> Row:
+    """What one EEDelta step must spend outside stepSimulation: per physics step one ramp
+    setpoint and one torque-meter read, per step one closed-form IK (least joint change) and
+    one observation; against the time inside stepSimulation per step, same run."""
+    import gymnasium as gym
+
+    env = gym.make("Arm6RBallGraspEEDelta-v0")
+    base = env.unwrapped
+    env.reset(seed=0)
+    sim, arm, q = base.sim, base.arm, base.robot.q_cmd
+    fast, ql, zero = sim._fast, q.tolist(), [0.0] * 6
+    control = median_time(lambda: sim._control(targetPositions=ql, targetVelocities=zero), repeat=2000)
+    read = median_time(lambda: fast["getJointStates"](sim.robot, sim.joint_ids), repeat=2000)
+    pose = arm.fk(q)
+    ik = median_time(lambda: arm.ik_closest(pose, q), repeat=500)
+    obs = median_time(lambda: (sim._cache.clear(), base._get_obs()), repeat=500)
+    env.close()
+    floor = sim.substeps * (control + read) + ik + obs
+    m = _measure_mode("EEDelta", n, use_policy=False)
+    physics = m["physics"] / m["steps"]
+    return Row("EEDelta: overhead floor (ramp setpoints, torque-meter reads, IK, observation) over stepSimulation",
+               100 * floor / physics, "% (lower is better)", "the env overhead goal", 20.0,
+               f"{1e6 * floor:.0f} µs against {1e6 * physics:.0f} µs inside stepSimulation per step")
+
+
 def bench_env(quick: bool = False) -> list[Row]:
     """Real-time factor and overhead of every mode, steps/s of the low-level modes, what the
     torque meter costs, and the closed-form IK against PyBullet's own IK on the same URDF.
@@ -271,6 +296,13 @@ def bench_env(quick: bool = False) -> list[Row]:
     stair = _measure_mode("ViaPoint", n, use_policy=True, setpoint_period=0.05)
     rows.append(Row("ViaPoint: real-time factor, servo-rate setpoints", on["sim_time"] / on["wall"], "sim s / wall s",
                     "50 ms setpoints (the envs before)", stair["sim_time"] / stair["wall"], ""))
+    # the fastest physics that still holds the ball (benchmarks/pipeline_levers.py: with fewer
+    # solver iterations per simulated second the fingers sink into it and it slips)
+    fast = _measure_mode("ViaPoint", n, use_policy=True, physics_hz=120, solver_iterations=100)
+    rows.append(Row("ViaPoint: real-time factor at 120 Hz / 100 solver iterations", fast["sim_time"] / fast["wall"],
+                    "sim s / wall s", "240 Hz / 50 iterations (the default), same run", on["sim_time"] / on["wall"],
+                    "fastest setting that holds the ball"))
+    rows.append(_overhead_floor_row(100 if quick else 500))
     # image observations (TinyRenderer, headless): what an 84×84 camera image costs per step
     n = 100 if quick else 500
     state = _measure_mode("EEDelta", n, use_policy=False)

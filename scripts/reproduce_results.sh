@@ -37,3 +37,7 @@ fi
 
 # Benchmarks
 arm6r bench --only all | tee results/bench.md
+# the pipeline's levers: the ramp, cheaper physics against the grasp, coarser setpoints, the overhead floor
+python benchmarks/pipeline_levers.py | tee results/pipeline_levers.md
+# beside panda-gym and Gymnasium-Robotics (builds their venv once; needs the package index)
+if [ "${COMPARE:-1}" = 1 ]; then benchmarks/bench_compare.sh | tee results/bench_compare.md; fi
