@@ -212,7 +212,7 @@ def _raw_stepping(n_physics_steps: int) -> float:
     return wall
 
 
-def _measure_mode(mode: str, n: int, use_policy: bool, metering: bool = True, **env_kwargs) -> dict:
+def measure_mode(mode: str, n: int, use_policy: bool, metering: bool = True, **env_kwargs) -> dict:
     import gymnasium as gym
 
     from arm6r_gym.agents import PlannerPolicy
@@ -230,10 +230,10 @@ def _measure_mode(mode: str, n: int, use_policy: bool, metering: bool = True, **
     return out
 
 
-def _overhead_floor_row(n: int = 500) -> Row:
-    """What one EEDelta step must spend outside stepSimulation: per physics step one ramp
-    setpoint and one torque-meter read, per step one closed-form IK (least joint change) and
-    one observation; against the time inside stepSimulation per step, same run."""
+def overhead_floor_parts() -> dict:
+    """Seconds of what one EEDelta step must spend outside stepSimulation: per physics step
+    one ramp setpoint (``control``) and one torque-meter read (``read``), per step one
+    closed-form IK with the least-joint-change rule (``ik``) and one observation (``obs``)."""
     import gymnasium as gym
 
     env = gym.make("Arm6RBallGraspEEDelta-v0")
@@ -241,14 +241,26 @@ def _overhead_floor_row(n: int = 500) -> Row:
     env.reset(seed=0)
     sim, arm, q = base.sim, base.arm, base.robot.q_cmd
     fast, ql, zero = sim._fast, q.tolist(), [0.0] * 6
-    control = median_time(lambda: sim._control(targetPositions=ql, targetVelocities=zero), repeat=2000)
-    read = median_time(lambda: fast["getJointStates"](sim.robot, sim.joint_ids), repeat=2000)
     pose = arm.fk(q)
-    ik = median_time(lambda: arm.ik_closest(pose, q), repeat=500)
-    obs = median_time(lambda: (sim._cache.clear(), base._get_obs()), repeat=500)
+    parts = {
+        "control": median_time(lambda: sim._control(targetPositions=ql, targetVelocities=zero), repeat=2000),
+        "read": median_time(lambda: fast["getJointStates"](sim.robot, sim.joint_ids), repeat=2000),
+        "ik": median_time(lambda: arm.ik_closest(pose, q), repeat=500),
+        "obs": median_time(lambda: (sim._cache.clear(), base._get_obs()), repeat=500),
+    }
     env.close()
-    floor = sim.substeps * (control + read) + ik + obs
-    m = _measure_mode("EEDelta", n, use_policy=False)
+    return parts
+
+
+def overhead_floor(parts: dict, physics_steps: int) -> float:
+    """Seconds per EEDelta step of :func:`overhead_floor_parts` with ``physics_steps`` per step."""
+    return physics_steps * (parts["control"] + parts["read"]) + parts["ik"] + parts["obs"]
+
+
+def _overhead_floor_row(n: int = 500) -> Row:
+    """The floor against the time inside stepSimulation per EEDelta step, same run."""
+    m = measure_mode("EEDelta", n, use_policy=False)
+    floor = overhead_floor(overhead_floor_parts(), round(m["physics_steps"] / m["steps"]))
     physics = m["physics"] / m["steps"]
     return Row("EEDelta: overhead floor (ramp setpoints, torque-meter reads, IK, observation) over stepSimulation",
                100 * floor / physics, "% (lower is better)", "the env overhead goal", 20.0,
@@ -272,7 +284,7 @@ def bench_env(quick: bool = False) -> list[Row]:
     for mode, n in budget.items():
         n = max(5, n // 5) if quick else n
         via = mode.startswith("Via")
-        m = _measure_mode(mode, n, use_policy=via)
+        m = measure_mode(mode, n, use_policy=via)
         raw = _raw_stepping(m["physics_steps"])
         overhead = 100 * (m["wall"] / m["physics"] - 1)
         actions = "reference policy" if via else "random actions"
@@ -289,24 +301,24 @@ def bench_env(quick: bool = False) -> list[Row]:
                             "≥ 1,500 /s" if mode == "EEDelta" else ""))
     # what reading the motors after every physics step costs (info's peak_torque, work, ...)
     n = 12 if quick else 60
-    on = _measure_mode("ViaPoint", n, use_policy=True)
-    off = _measure_mode("ViaPoint", n, use_policy=True, metering=False)
+    on = measure_mode("ViaPoint", n, use_policy=True)
+    off = measure_mode("ViaPoint", n, use_policy=True, metering=False)
     rows.append(Row("ViaPoint: real-time factor with the torque meter", on["sim_time"] / on["wall"], "sim s / wall s",
                     "the same run without it", off["sim_time"] / off["wall"], "cost ≤ 10% (ratio ≥ 0.9)"))
-    stair = _measure_mode("ViaPoint", n, use_policy=True, setpoint_period=0.05)
+    stair = measure_mode("ViaPoint", n, use_policy=True, setpoint_period=0.05)
     rows.append(Row("ViaPoint: real-time factor, servo-rate setpoints", on["sim_time"] / on["wall"], "sim s / wall s",
                     "50 ms setpoints (the envs before)", stair["sim_time"] / stair["wall"], ""))
     # the fastest physics that still holds the ball (benchmarks/pipeline_levers.py: with fewer
     # solver iterations per simulated second the fingers sink into it and it slips)
-    fast = _measure_mode("ViaPoint", n, use_policy=True, physics_hz=120, solver_iterations=100)
+    fast = measure_mode("ViaPoint", n, use_policy=True, physics_hz=120, solver_iterations=100)
     rows.append(Row("ViaPoint: real-time factor at 120 Hz / 100 solver iterations", fast["sim_time"] / fast["wall"],
                     "sim s / wall s", "240 Hz / 50 iterations (the default), same run", on["sim_time"] / on["wall"],
                     "fastest setting that holds the ball"))
     rows.append(_overhead_floor_row(100 if quick else 500))
     # image observations (TinyRenderer, headless): what an 84×84 camera image costs per step
     n = 100 if quick else 500
-    state = _measure_mode("EEDelta", n, use_policy=False)
-    image = _measure_mode("EEDelta", n, use_policy=False, obs_mode="rgb")
+    state = measure_mode("EEDelta", n, use_policy=False)
+    image = measure_mode("EEDelta", n, use_policy=False, obs_mode="rgb")
     rows.append(Row("EEDelta, obs_mode='rgb' (84×84 image): env steps per second", image["steps"] / image["wall"],
                     "steps/s", "obs_mode='state', same run", state["steps"] / state["wall"],
                     f"image cost {1e3 * (image['wall'] - state['wall']) / n:.2f} ms per step"))
@@ -499,7 +511,7 @@ def bench_compare(others_python: str | None = None, steps: int = 2000) -> list[R
     import subprocess
     from pathlib import Path
 
-    m = _measure_mode("EEDelta", steps, use_policy=False)
+    m = measure_mode("EEDelta", steps, use_policy=False)
     ours = m["sim_time"] / m["wall"]
     script = Path(__file__).with_name("rtf_others.py")
     proc = subprocess.run([others_python or sys.executable, str(script), str(steps)], capture_output=True,

@@ -21,7 +21,7 @@ import numpy as np
 
 import arm6r_gym  # noqa: F401
 from arm6r_gym.agents import PlannerPolicy
-from arm6r_gym.bench import median_time
+from arm6r_gym.bench import measure_mode, overhead_floor, overhead_floor_parts
 from arm6r_gym.experiments import env_metrics
 
 QUICK = "--quick" in sys.argv
@@ -100,23 +100,8 @@ def grasp_fidelity(hz, iters):
 
 def speed(mode, n, use_policy, **kwargs):
     """(µs inside stepSimulation per physics step, real-time factor, env steps/s)."""
-    env = gym.make(f"Arm6RBallGrasp{mode}-v0", **kwargs)
-    sim = env.unwrapped.sim
-    policy = PlannerPolicy(env) if use_policy else None
-    rng = np.random.default_rng(0)
-    obs, _ = env.reset(seed=0)
-    sim.physics_wall, wall, sim_time = 0.0, 0.0, 0.0
-    for i in range(n):
-        a = policy.predict(obs)[0] if use_policy else rng.uniform(-1, 1, env.action_space.shape).astype(np.float32)
-        t0 = time.perf_counter()
-        obs, _, term, trunc, info = env.step(a)
-        wall += time.perf_counter() - t0
-        sim_time += info["sim_time"]
-        if term or trunc:
-            obs, _ = env.reset(seed=i + 1)
-    physics = sim.physics_wall
-    env.close()
-    return 1e6 * physics / (sim_time / sim.physics_dt), sim_time / wall, n / wall
+    m = measure_mode(mode, n, use_policy, **kwargs)
+    return 1e6 * m["physics"] / m["physics_steps"], m["sim_time"] / m["wall"], m["steps"] / m["wall"]
 
 
 def physics_settings():
@@ -175,32 +160,20 @@ def coarser_setpoints():
               f"{steps['cubic'] / steps['quintic']:.1f}× | {wins:.0f}/{3 * len(seeds)} |")
 
 
-def overhead_floor():
+def overhead_floor_table():
     """What one EEDelta step must spend outside stepSimulation with a servo-rate ramp and the
-    torque meter: per physics step one setpoint call and one joint-state read; per step one
-    closed-form IK with the least-joint-change rule and one observation."""
-    env = gym.make("Arm6RBallGraspEEDelta-v0")
-    base = env.unwrapped
-    env.reset(seed=0)
-    sim, arm, robot = base.sim, base.arm, base.robot
-    fast = sim._fast
-    q, zero = robot.q_cmd.tolist(), [0.0] * 6
-    control = median_time(lambda: sim._control(targetPositions=q, targetVelocities=zero), repeat=2000)
-    read = median_time(lambda: fast["getJointStates"](sim.robot, sim.joint_ids), repeat=2000)
-    pose = arm.fk(robot.q_cmd)
-    ik = median_time(lambda: arm.ik_closest(pose, robot.q_cmd), repeat=500)
-    obs = median_time(lambda: (sim._cache.clear(), base._get_obs()), repeat=500)
-    env.close()
+    torque meter (arm6r_gym.bench.overhead_floor_parts), against the time inside it."""
+    parts = overhead_floor_parts()
     print("\n| per EEDelta step | µs |")
     print("|---|---:|")
-    for name, t in (("setJointMotorControlArray, one call (a ramp setpoint: one per physics step)", control),
-                    ("getJointStates, one call (the torque meter: one per physics step)", read),
-                    ("closed-form IK + least-joint-change selection, one pose (one per step)", ik),
-                    ("observation, 31 floats from PyBullet's readings (one per step)", obs)):
-        print(f"| {name} | {1e6 * t:.1f} |")
+    for key, name in (("control", "setJointMotorControlArray, one call (a ramp setpoint: one per physics step)"),
+                      ("read", "getJointStates, one call (the torque meter: one per physics step)"),
+                      ("ik", "closed-form IK + least-joint-change selection, one pose (one per step)"),
+                      ("obs", "observation, 31 floats from PyBullet's readings (one per step)")):
+        print(f"| {name} | {1e6 * parts[key]:.1f} |")
     for hz, iters in ((240, 50), (120, 100)):
         n = round(0.05 * hz)
-        floor = n * (control + read) + ik + obs
+        floor = overhead_floor(parts, n)
         us = min(speed("EEDelta", 300 if QUICK else 1000, False, physics_hz=hz, solver_iterations=iters)[0]
                  for _ in range(2))
         print(f"| {hz} Hz / {iters} iterations: the floor ({n} setpoints and reads, IK, observation) "
@@ -212,4 +185,4 @@ if __name__ == "__main__":
     ramp()
     physics_settings()
     coarser_setpoints()
-    overhead_floor()
+    overhead_floor_table()

@@ -92,7 +92,12 @@ def test_tracking_error_of_a_via_point_path(arm, sim, method):
     np.testing.assert_allclose(sim.hand_pose()[:3, 3], arm.fk(Q[-1])[:3, 3], atol=3e-3)
 
 
-def test_gripper_closes_on_a_ball_at_H_and_lifts_it_without_slipping(arm, sim):
+@pytest.mark.parametrize("hz,iterations", [(240, 50), (120, 100)])
+def test_gripper_closes_on_a_ball_at_H_and_lifts_it_without_slipping(arm, hz, iterations):
+    """The default physics and the fastest one the README says still holds the ball: the
+    fingers stop on its surface and it stays put in the hand (with 40 iterations at 240 Hz
+    it slips 2.7 mm, with 30 the fingers sink 1.5 mm into it: benchmarks/pipeline_levers.py)."""
+    sim = Simulator(arm, physics_hz=hz, solver_iterations=iterations)
     r = sim.ball_radius
     T = arm.pose(0.5, 0.05, r, np.pi, 0, 0.3)
     q = arm.ik_closest(T, np.zeros(6))
@@ -100,7 +105,7 @@ def test_gripper_closes_on_a_ball_at_H_and_lifts_it_without_slipping(arm, sim):
     sim.hold(0.2)
     sim.grip(0.0, 0.5)
     assert sim.ball_touches_fingers()
-    assert sim.gripper_opening() == pytest.approx(2 * r, abs=2e-3)
+    assert sim.gripper_opening() == pytest.approx(2 * r, abs=1e-3)
     T_up = T.copy()
     T_up[2, 3] += 0.10
     q_up = arm.ik_closest(T_up, q)
@@ -109,8 +114,9 @@ def test_gripper_closes_on_a_ball_at_H_and_lifts_it_without_slipping(arm, sim):
     ball = sim.ball_state()[0]
     offset1 = ball - sim.hand_pose()[:3, 3]
     assert ball[2] - r == pytest.approx(0.10, abs=5e-3), "ball lifted 0.10 m"
-    assert np.linalg.norm(offset1 - offset0) < 3e-3, "ball did not slip in the fingers"
+    assert np.linalg.norm(offset1 - offset0) < 1.5e-3, "ball did not slip in the fingers"
     assert sim.ball_touches_fingers()
+    sim.close()
 
 
 @pytest.mark.parametrize("hz", [120, 240, 480])
