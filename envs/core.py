@@ -116,7 +116,7 @@ class Arm6RBallGraspEnv(gym.Env):
       ``servo_ramp`` (True: a low-level target is fed as a ramp over its control period),
       ``solver_iterations`` (50: PyBullet's constraint-solver iterations per physics step;
       fewer run faster, but the fingers sink into the ball and it slips in the hand, README
-      "Speed and accuracy"),
+      "Cheaper physics?"),
       ``ik_penalty`` (0.1), ``terminate_on_success`` (True), ``render_mode``,
       ``render_width``/``render_height``;
     * ``obs_mode``: "state" (default), "rgb" (a camera image instead of the state vector)

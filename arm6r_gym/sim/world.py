@@ -45,9 +45,9 @@ SERVO_INTEGRAL_GAIN = 0.2
 BIAS_LIMIT = 0.1
 #: Iterations of PyBullet's constraint solver per physics step (motors, joint stops, contacts).
 #: The grasp needs them: with 50 the fingers closed on the ball stand 0.05 mm off its
-#: diameter and it moves 0.4-0.5 mm in the hand over a 0.10 m lift; with 30 or fewer they sink
-#: 1.3-4.8 mm into it and it slips 4-15 mm (free motion would do with 10). README "Speed and
-#: accuracy", benchmarks/pipeline_levers.py.
+#: diameter and it moves 0.5 mm in the hand over a 0.10 m lift; with 40 it slips 2.7 mm, with
+#: 30 or fewer the fingers sink 1.5-4.7 mm into it and it slips 10-15 mm (free motion alone
+#: would do with 20). README "Cheaper physics?", benchmarks/pipeline_levers.py.
 SOLVER_ITERATIONS = 50
 #: Position bandwidth of the joint motors, 1/s. PyBullet's POSITION_CONTROL gain is per
 #: physics step (the motor closes ``kp`` of the position error each step), so the simulator
