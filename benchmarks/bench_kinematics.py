@@ -3,7 +3,7 @@
 Run: python benchmarks/bench_kinematics.py
 """
 
-from arm6r_gym.bench import bench_kinematics, format_table
+from arm6r_gym.apps.bench import bench_kinematics, format_table
 
 if __name__ == "__main__":
     print(format_table(bench_kinematics(), "Kinematics and planning"))

@@ -21,8 +21,8 @@ import numpy as np
 
 import arm6r_gym  # noqa: F401
 from arm6r_gym.agents import PlannerPolicy
-from arm6r_gym.bench import measure_mode, overhead_floor, overhead_floor_parts
-from arm6r_gym.experiments import env_metrics
+from arm6r_gym.apps.bench import measure_mode, overhead_floor, overhead_floor_parts
+from arm6r_gym.apps.experiments import env_metrics
 
 QUICK = "--quick" in sys.argv
 #: (physics_hz, solver_iterations); the first is the envs' default, the last the accuracy reference
@@ -162,7 +162,7 @@ def coarser_setpoints():
 
 def overhead_floor_table():
     """What one EEDelta step must spend outside stepSimulation with a servo-rate ramp and the
-    torque meter (arm6r_gym.bench.overhead_floor_parts), against the time inside it."""
+    torque meter (arm6r_gym.apps.bench.overhead_floor_parts), against the time inside it."""
     parts = overhead_floor_parts()
     print("\n| per EEDelta step | µs |")
     print("|---|---:|")

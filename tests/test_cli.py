@@ -10,13 +10,13 @@ import numpy as np
 import pytest
 
 import arm6r_gym
-from arm6r_gym import cli
+from arm6r_gym.apps import cli
 
 SUBCOMMANDS = ["train", "eval", "plot", "compare-planners", "demo", "gui", "bench"]
 
 
 def arm6r(*args, cwd=None, timeout=600, env=None):
-    return subprocess.run([sys.executable, "-m", "arm6r_gym.cli", *args], capture_output=True, text=True,
+    return subprocess.run([sys.executable, "-m", "arm6r_gym.apps.cli", *args], capture_output=True, text=True,
                           cwd=cwd, timeout=timeout, env=env)
 
 
@@ -125,7 +125,7 @@ def test_demo_gif(tmp_path):
 
 def test_gui_controller_without_display():
     from arm6r_gym import Arm6R
-    from arm6r_gym.gui import GuiController
+    from arm6r_gym.apps.gui import GuiController
     from arm6r_gym.sim import Simulator
 
     with Simulator(Arm6R.default()) as sim:
@@ -149,7 +149,7 @@ def test_gui_starts_under_xvfb_and_shows_something(tmp_path):
     shot = tmp_path / "gui.png"
     env = dict(os.environ)
     env.pop("DISPLAY", None)
-    r = subprocess.run(["xvfb-run", "-a", "-s", "-screen 0 1280x800x24", sys.executable, "-m", "arm6r_gym.cli",
+    r = subprocess.run(["xvfb-run", "-a", "-s", "-screen 0 1280x800x24", sys.executable, "-m", "arm6r_gym.apps.cli",
                         "gui", "--exit-after", "6", "--screenshot", str(shot)],
                        capture_output=True, text=True, timeout=180, env=env)
     assert r.returncode == 0, r.stderr[-2000:]
@@ -183,7 +183,7 @@ def test_bench_accuracy_table(capsys):
 
 
 def test_eval_env_kwargs_reach_the_env_and_bad_ones_are_named():
-    base = [sys.executable, "-m", "arm6r_gym.cli", "eval", "--env", "Arm6RBallGraspViaPoint-v0", "--episodes", "1",
+    base = [sys.executable, "-m", "arm6r_gym.apps.cli", "eval", "--env", "Arm6RBallGraspViaPoint-v0", "--episodes", "1",
             "--no-progress"]
     r = subprocess.run(base + ["--env-kwargs", "[1, 2]"], capture_output=True, text=True, timeout=120)
     assert r.returncode == 2 and "--env-kwargs must be a mapping" in r.stderr

@@ -77,7 +77,7 @@ def test_published_models_load_the_standard_sb3_way():
 
 
 def test_eval_stdout_is_only_the_result(tmp_path):
-    base = [sys.executable, "-m", "arm6r_gym.cli", "eval", "--env", "Arm6RBallGraspViaSequence-v0", "--episodes", "2"]
+    base = [sys.executable, "-m", "arm6r_gym.apps.cli", "eval", "--env", "Arm6RBallGraspViaSequence-v0", "--episodes", "2"]
     r = subprocess.run(base, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     lines = r.stdout.strip().splitlines()
@@ -89,7 +89,7 @@ def test_eval_stdout_is_only_the_result(tmp_path):
 
 
 def test_train_stdout_is_only_the_run_folder(tmp_path):
-    r = subprocess.run([sys.executable, "-m", "arm6r_gym.cli", "train", "--env", "Arm6RBallGraspViaPoint-v0",
+    r = subprocess.run([sys.executable, "-m", "arm6r_gym.apps.cli", "train", "--env", "Arm6RBallGraspViaPoint-v0",
                         "--out", str(tmp_path / "run"), "--timesteps", "40", "--log-every", "20",
                         "--hp", "learning_starts=12", "eval_freq=20", "eval_episodes=1",
                         "policy_kwargs={net_arch: [8]}"],

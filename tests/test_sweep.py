@@ -36,7 +36,7 @@ def _spec(tmp_path: Path, **overrides) -> Path:
 
 
 def _sweep(*args, cwd, timeout=300, **kw):
-    return subprocess.run([sys.executable, "-m", "arm6r_gym.cli", "sweep", *map(str, args)], cwd=cwd,
+    return subprocess.run([sys.executable, "-m", "arm6r_gym.apps.cli", "sweep", *map(str, args)], cwd=cwd,
                           capture_output=True, text=True, timeout=timeout, **kw)
 
 
@@ -58,7 +58,7 @@ def test_embedded_sweep_aggregates_run_folders_and_reports_a_failing_trial(tmp_p
     assert ok["ik_failures_per_episode"] is not None and not ok["errors"]
     assert set(failed["errors"]) == {"1", "2"} and "learning_starts" in failed["errors"]["1"]
     assert "learning_starts" in (tmp_path / "out" / "study.md").read_text()
-    from arm6r_gym import cli
+    from arm6r_gym.apps import cli
 
     assert cli.main(["plot", "curves", "--study", str(tmp_path / "out"), "--out", str(tmp_path / "c.png")]) == 0
     assert (tmp_path / "c.png").stat().st_size > 10_000
@@ -67,7 +67,7 @@ def test_embedded_sweep_aggregates_run_folders_and_reports_a_failing_trial(tmp_p
 def test_killed_sweep_resumes_and_never_reruns_finished_trials(tmp_path):
     spec = _spec(tmp_path, timesteps=400, seeds=[1])
     out = tmp_path / "out"
-    p = subprocess.Popen([sys.executable, "-m", "arm6r_gym.cli", "sweep", str(spec), "--out", str(out)],
+    p = subprocess.Popen([sys.executable, "-m", "arm6r_gym.apps.cli", "sweep", str(spec), "--out", str(out)],
                          cwd=tmp_path, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     t0 = time.time()
     while time.time() - t0 < 200 and not glob.glob(str(out / "runs" / "*" / "checkpoints" / "model_40_steps.zip")):

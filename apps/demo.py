@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from arm6r_gym.experiments import scenario_from_seed
+from arm6r_gym.apps.experiments import scenario_from_seed
 from arm6r_gym.trajectory import plan
 
 __all__ = ["make_demo"]

@@ -394,7 +394,7 @@ def accuracy_report(seed: int = 0) -> str:
     """The accuracy figures the README and notes quote, measured (the tests assert bounds on
     the same quantities): IK round trip, simulator frames against the DH model, tracking and
     the gravity sag the integral loop removes."""
-    from arm6r_gym.experiments import scenario_from_seed
+    from arm6r_gym.apps.experiments import scenario_from_seed
     from arm6r_gym.sim import Simulator
 
     arm = Arm6R.default()

@@ -15,7 +15,7 @@ __all__ = ["build_parser", "main"]
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
-    from arm6r_gym import bench
+    from arm6r_gym.apps import bench
 
     sections = ["kinematics", "env", "accuracy"] if args.only == "all" else [args.only]
     for section in sections:
@@ -83,7 +83,7 @@ def cmd_eval(args: argparse.Namespace) -> int:
 
 
 def cmd_plot(args: argparse.Namespace) -> int:
-    from arm6r_gym.experiments import plot_trajectory, scenario_from_seed, scenario_from_yaml
+    from arm6r_gym.apps.experiments import plot_trajectory, scenario_from_seed, scenario_from_yaml
 
     _check_out(args.out, (".png",), args.force)
     if args.what == "curves":
@@ -107,7 +107,7 @@ def cmd_plot(args: argparse.Namespace) -> int:
 def cmd_compare(args: argparse.Namespace) -> int:
     import json
 
-    from arm6r_gym.experiments import compare_planners, format_comparison
+    from arm6r_gym.apps.experiments import compare_planners, format_comparison
     from arm6r_gym.files import atomic_write_text
 
     if args.n < 1:
@@ -122,7 +122,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
-    from arm6r_gym.demo import make_demo
+    from arm6r_gym.apps.demo import make_demo
 
     _check_out(args.out, (".gif", ".mp4"), args.force)
     summary = make_demo(args.out, interpolation=args.interpolation, seed=args.seed)
@@ -132,7 +132,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
 
 def cmd_gui(args: argparse.Namespace) -> int:
-    from arm6r_gym.gui import run_gui
+    from arm6r_gym.apps.gui import run_gui
 
     return run_gui(robot_config=args.robot_config, control_period=args.control_period,
                    exit_after=args.exit_after, screenshot=args.screenshot, ball_seed=args.seed)
