@@ -1,5 +1,6 @@
 """Kinematics against independent truths: the DH chain written out link by link, the
-round trip FK -> IK -> FK, and the singular configurations of SPEC §3."""
+round trip FK -> IK -> FK, and the singular configurations
+(docs/mathematics.md#singular-families)."""
 
 import math
 

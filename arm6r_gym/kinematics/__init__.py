@@ -1,22 +1,21 @@
-"""Kinematics of the 6R arm, pure NumPy: forward kinematics, the closed-form inverse kinematics
-and its singular families (:mod:`.ik`)."""
+"""Kinematics of the 6R arm, pure NumPy: the DH model and forward kinematics (:mod:`.dh`), the
+closed-form inverse kinematics (:mod:`.ik`) and its singular families (:mod:`.singular`).
 
+``arm6r_gym.kinematics.ik`` is the IK function here, as before the package split; import the
+module's other names with ``from arm6r_gym.kinematics.ik import ...``.
+"""
+
+from arm6r_gym.kinematics.dh import ALPHA, dh_transforms, fk, link_frames, pose_from_xyzrpy, xyzrpy_from_pose
 from arm6r_gym.kinematics.ik import (
-    ALPHA,
     BRANCH_NAMES,
     FAMILY_TOL,
     LIMIT_TOL,
     REACH_TOL,
     IKResult,
     UnreachablePose,
-    dh_transforms,
-    fk,
     ik,
     ik_batch,
-    link_frames,
-    pose_from_xyzrpy,
     select_closest,
-    xyzrpy_from_pose,
 )
 
 __all__ = [
