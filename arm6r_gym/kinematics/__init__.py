@@ -1,12 +1,10 @@
 """Kinematics of the 6R arm, pure NumPy: the DH model and forward kinematics (:mod:`.dh`), the
-closed-form inverse kinematics (:mod:`.ik`) and its singular families (:mod:`.singular`).
-
-``arm6r_gym.kinematics.ik`` is the IK function here, as before the package split; import the
-module's other names with ``from arm6r_gym.kinematics.ik import ...``.
+closed-form inverse kinematics (:mod:`.inverse`) and its singular families (:mod:`.singular`),
+with the tolerances they share (:mod:`.tolerances`).
 """
 
 from arm6r_gym.kinematics.dh import ALPHA, dh_transforms, fk, link_frames, pose_from_xyzrpy, xyzrpy_from_pose
-from arm6r_gym.kinematics.ik import (
+from arm6r_gym.kinematics.inverse import (
     BRANCH_NAMES,
     FAMILY_TOL,
     LIMIT_TOL,

@@ -1,5 +1,5 @@
 """The numerical tolerances of the inverse kinematics and the wrap of angles into [−π, π),
-shared by :mod:`arm6r_gym.kinematics.ik` and :mod:`arm6r_gym.kinematics.singular` (a module of
+shared by :mod:`arm6r_gym.kinematics.inverse` and :mod:`arm6r_gym.kinematics.singular` (a module of
 their own so that those two do not import each other). What each threshold decides:
 docs/mathematics.md#inverse-kinematics and docs/mathematics.md#singular-families.
 """
