@@ -6,6 +6,7 @@ same balls whatever the policy.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import json
 import math
@@ -14,7 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-from arm6r_gym.agents.train import check_env_id, make_env
+from arm6r_gym.checks import integer
+from arm6r_gym.envs.make import check_env_id, make_env
 from arm6r_gym.files import atomic_path, atomic_write_text
 
 __all__ = ["RandomPolicy", "evaluate", "format_report", "load_policy", "wilson_interval"]
@@ -123,10 +125,8 @@ def evaluate(env_id: str, policy: str = "planner", episodes: int = 100, seed: in
              video_episodes: int = 2, progress: bool = True, env_kwargs: dict | None = None) -> dict:
     """Run ``episodes`` episodes and return the statistics (keys of ``arm6r eval --json``)."""
     check_env_id(env_id)
-    if episodes < 1:
-        raise ValueError(f"episodes must be >= 1, got {episodes}")
-    if n_envs < 1:
-        raise ValueError(f"n_envs must be >= 1, got {n_envs}")
+    episodes = integer("episodes", episodes, 1)
+    n_envs = integer("n_envs", n_envs, 1)
     kwargs = {"interpolation": interpolation, "timing_info": True, **(env_kwargs or {})}
     env = make_env(env_id, **kwargs)
     pol = load_policy(policy, env, seed)
@@ -145,17 +145,16 @@ def evaluate(env_id: str, policy: str = "planner", episodes: int = 100, seed: in
         obs, _ = env.reset(seed=seed + i)
         record = video is not None and i < video_episodes
         if record:
-            env.unwrapped.sim.on_control_period = lambda: frames.append(env.render())
             frames.append(env.render())
-        done = False
         ep = _Episode()
-        while not done:
-            action, _ = pol.predict(obs, deterministic=True)
-            obs, reward, term, trunc, info = env.step(action)
-            ep.add(reward, info)
-            done = term or trunc
-        if record:
-            env.unwrapped.sim.on_control_period = None
+        with env.unwrapped.every_control_period(lambda: frames.append(env.render())) if record \
+                else contextlib.nullcontext():
+            done = False
+            while not done:
+                action, _ = pol.predict(obs, deterministic=True)
+                obs, reward, term, trunc, info = env.step(action)
+                ep.add(reward, info)
+                done = term or trunc
         stats.add(ep, info)
     wall = time.perf_counter() - t0
     env.close()

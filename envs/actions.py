@@ -7,19 +7,18 @@ already clipped to [-1, 1] by the environment.
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass
 
 import numpy as np
 from gymnasium import spaces
 
-from arm6r_gym.envs.robot import Motion, Robot, top_down_pose
+from arm6r_gym import checks
+from arm6r_gym.envs.robot import Motion, Robot, last_reachable_on_the_way, top_down_pose
 from arm6r_gym.kinematics import UnreachablePose, pose_from_xyzrpy
-from arm6r_gym.trajectory import plan
 
-__all__ = ["ACTION_MODES", "UNREACHABLE", "ActionMode", "EEDelta", "JointDelta", "ViaPoint", "ViaSequence",
-           "Workspace", "last_reachable_on_the_way"]
+__all__ = ["ACTION_MODES", "UNREACHABLE", "ActionMode", "DurationRange", "EEDelta", "JointDelta", "ViaPoint",
+           "ViaSequence", "Workspace", "last_reachable_on_the_way"]
 
 
 @dataclass(frozen=True)
@@ -41,13 +40,26 @@ class Workspace:
         return np.clip(p, self.low, self.high)
 
 
+@dataclass(frozen=True)
+class DurationRange:
+    """How an action entry in [-1, 1] encodes a segment duration: linearly onto [low, high] s."""
+
+    low: float
+    high: float
+
+    def decode(self, a):
+        """Seconds from action entries in [-1, 1] (a float or an array)."""
+        return self.low + (self.high - self.low) / 2 * (a + 1.0)
+
+    def encode(self, seconds):
+        """The action entries that :meth:`decode` to ``seconds`` (clip them to [-1, 1] to use)."""
+        return 2.0 * (seconds - self.low) / (self.high - self.low) - 1.0
+
+
 def _positive(**values) -> None:
     """Each value a finite positive number (at most 60, seconds or metres or radians)."""
     for name, value in values.items():
-        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-            raise TypeError(f"{name} must be a number, got {type(value).__name__} {value!r}")
-        if not (math.isfinite(value) and 0 < value <= 60):
-            raise ValueError(f"{name} must be a positive number up to 60, got {value!r}")
+        checks.number(name, value, low=0, high=60, low_open=True)
 
 
 def _failed(err: UnreachablePose, planning_time: float = 0.0) -> dict:
@@ -72,37 +84,8 @@ def _executed(robot: Robot, motion: Motion, settle: float) -> dict:
             **motion.peaks(), "tracking_error": stats.rms_tracking_error}
 
 
-#: Fingers closed to a gap below this fraction of their full opening hold nothing.
-EMPTY_GAP = 0.25
 #: What a ViaPoint does with a via-point that has no IK solution.
 UNREACHABLE = ("clip", "stay")
-
-
-def last_reachable_on_the_way(arm, T_from: np.ndarray, T_to: np.ndarray, q_ref: np.ndarray,
-                              iterations: int = 10) -> np.ndarray | None:
-    """The pose farthest along the way from ``T_from`` (reachable) towards ``T_to``
-    (unreachable) that has an in-limit IK solution, found by bisection on the fraction s of
-    the way (position on the straight segment, orientation slerped), to 2^-iterations.
-    None if no pose past s = 0 is reachable (the arm would not move)."""
-    from scipy.spatial.transform import Rotation, Slerp
-
-    slerp = Slerp([0.0, 1.0], Rotation.from_matrix(np.stack([T_from[:3, :3], T_to[:3, :3]])))
-
-    def pose(s: float) -> np.ndarray:
-        T = np.eye(4)
-        T[:3, :3] = slerp(s).as_matrix()
-        T[:3, 3] = (1.0 - s) * T_from[:3, 3] + s * T_to[:3, 3]
-        return T
-
-    lo, hi = 0.0, 1.0
-    for _ in range(iterations):
-        mid = 0.5 * (lo + hi)
-        try:
-            arm.ik_closest(pose(mid), q_ref)
-            lo = mid
-        except UnreachablePose:
-            hi = mid
-    return pose(lo) if lo > 0.0 else None
 
 
 class ActionMode:
@@ -122,6 +105,8 @@ class ViaPoint(ActionMode):
     gripper acts."""
 
     name = "ViaPoint"
+    #: the segment duration's encoding, with ``variable_duration``
+    DURATIONS = DurationRange(0.5, 2.0)
     TABLE = """\
 | index | meaning (`frame="world"`, `orientation="top_down"`) | maps [-1, 1] to |
 |---|---|---|
@@ -146,15 +131,13 @@ arm does not move (`clipped` is then the whole distance asked)."""
             raise ValueError(f"frame must be 'world' or 'hand', got {frame!r}")
         if orientation not in ("top_down", "full"):
             raise ValueError(f"orientation must be 'top_down' or 'full', got {orientation!r}")
-        if not isinstance(variable_duration, (bool, np.bool_)):
-            raise TypeError(f"variable_duration must be True or False, got {variable_duration!r}")
+        checks.flag("variable_duration", variable_duration)
         _positive(duration=duration, max_delta=max_delta, gripper_time=gripper_time)
         if not (isinstance(settle, (int, float)) and 0 <= settle < 60):
             raise ValueError(f"settle must be in [0, 60) s, got {settle!r}")
         if unreachable not in UNREACHABLE:
             raise ValueError(f"unreachable must be one of {UNREACHABLE}, got {unreachable!r}")
-        if not isinstance(reopen_empty, (bool, np.bool_)):
-            raise TypeError(f"reopen_empty must be True or False, got {reopen_empty!r}")
+        checks.flag("reopen_empty", reopen_empty)
         self.frame, self.orientation, self.unreachable = frame, orientation, unreachable
         self.reopen_empty = bool(reopen_empty)
         self.variable_duration = variable_duration
@@ -178,7 +161,7 @@ arm does not move (`clipped` is then the whole distance asked)."""
             rpy = (np.pi * a[3], 0.5 * np.pi * a[4], np.pi * a[5])
             k = 6
         close = bool(a[k] > 0)
-        duration = 0.5 + 0.75 * (a[k + 1] + 1.0) if self.variable_duration else self.duration
+        duration = self.DURATIONS.decode(a[k + 1]) if self.variable_duration else self.duration
         return pose_from_xyzrpy(*p, *rpy), close, float(duration)
 
     def encode(self, position, yaw: float, close: bool, duration: float | None = None) -> np.ndarray:
@@ -188,21 +171,21 @@ arm does not move (`clipped` is then the whole distance asked)."""
         yaw = (yaw + np.pi) % (2 * np.pi) - np.pi
         a = [*self.workspace.to_action(position), yaw / np.pi, 1.0 if close else -1.0]
         if self.variable_duration:
-            a.append((duration or self.duration) / 0.75 - 0.5 / 0.75 - 1.0)
+            a.append(self.DURATIONS.encode(duration or self.duration))
         return np.clip(np.array(a, dtype=np.float32), -1, 1)
 
     def apply(self, action, robot):
         T, close, duration = self.decode(action, robot.hand_pose())
         motion, failure = _plan(robot, [T], [duration], via_rule="rest")
         if failure and self.unreachable == "clip":
-            reached = last_reachable_on_the_way(robot.arm, robot.arm.fk(robot.q_cmd), T, robot.q_cmd)
+            reached = robot.last_reachable_toward(T)
             if reached is not None:
                 motion, _ = _plan(robot, [reached], [duration], via_rule="rest")
         if motion is None:
-            failure["clipped"] = float(np.linalg.norm(T[:3, 3] - robot.arm.fk(robot.q_cmd)[:3, 3]))
+            failure["clipped"] = float(np.linalg.norm(T[:3, 3] - robot.commanded_pose()[:3, 3]))
             return failure
-        if self.reopen_empty and robot.gripper_closed and robot.gripper_opening() < EMPTY_GAP * robot.arm.gripper.max_opening:
-            robot.set_gripper(False)           # closed on nothing: open on the way, to grasp at the end
+        if self.reopen_empty and robot.gripper_empty:
+            robot.set_gripper_closed(False)    # closed on nothing: open on the way, to grasp at the end
         info = _executed(robot, motion, self.settle)
         info["clipped"] = 0.0
         if failure:
@@ -210,7 +193,7 @@ arm does not move (`clipped` is then the whole distance asked)."""
                         planning_time=info["planning_time"] + failure["planning_time"],
                         clipped=float(np.linalg.norm(T[:3, 3] - robot.arm.fk(motion.q_via[-1])[:3, 3])))
         was_closed = robot.gripper_closed
-        robot.set_gripper(close)
+        robot.set_gripper_closed(close)
         if close != was_closed:
             info["sim_time"] += robot.hold(self.gripper_time)
         return info
@@ -221,6 +204,8 @@ class ViaSequence(ActionMode):
     through all points at once (SPEC §4 via-point rule), then close, lift, done."""
 
     name = "ViaSequence"
+    #: each segment duration's encoding
+    DURATIONS = DurationRange(0.5, 1.5)
     one_shot = True
     TABLE = """\
 | index | meaning (K via-points, default 3: via-point 1, via-point 2, grasp pose) | maps [-1, 1] to |
@@ -234,10 +219,7 @@ If any via-point or the lift pose has no IK solution, nothing moves (`ik_failed`
 
     def __init__(self, n_points: int = 3, workspace: Workspace | None = None,
                  lift_height: float = 0.10, gripper_time: float = 0.4, lift_time: float = 1.0):
-        if isinstance(n_points, bool) or not isinstance(n_points, (int, np.integer)):
-            raise TypeError(f"n_points must be an integer, got {type(n_points).__name__} {n_points!r}")
-        if not 1 <= n_points <= 100:
-            raise ValueError(f"n_points must be in [1, 100], got {n_points!r}")
+        checks.integer("n_points", n_points, 1, 100)
         _positive(lift_height=lift_height, gripper_time=gripper_time, lift_time=lift_time)
         self.n_points = n_points
         self.workspace = workspace or Workspace()
@@ -250,14 +232,14 @@ If any via-point or the lift pose has no IK solution, nothing moves (`ik_failed`
         K = self.n_points
         pts = a[: 4 * K].reshape(K, 4)
         poses = [top_down_pose(self.workspace.to_world(p[:3]), np.pi * p[3]) for p in pts]
-        durations = 1.0 + 0.5 * a[4 * K: 5 * K]
+        durations = self.DURATIONS.decode(a[4 * K: 5 * K])
         return poses, durations
 
     def encode(self, positions, yaws, durations) -> np.ndarray:
         pos = np.asarray(positions, dtype=float).reshape(self.n_points, 3)
         yaws = (np.asarray(yaws, dtype=float) + np.pi) % (2 * np.pi) - np.pi
         pts = np.column_stack([self.workspace.to_action(pos), yaws / np.pi])
-        a = np.concatenate([pts.ravel(), (np.asarray(durations, dtype=float) - 1.0) / 0.5])
+        a = np.concatenate([pts.ravel(), self.DURATIONS.encode(np.asarray(durations, dtype=float))])
         return np.clip(a, -1, 1).astype(np.float32)
 
     def apply(self, action, robot):
@@ -273,26 +255,17 @@ If any via-point or the lift pose has no IK solution, nothing moves (`ik_failed`
         if failure:
             failure["planning_time"] += motion.planning_time
             return failure
-        robot.set_gripper(False)
+        robot.set_gripper_closed(False)
         info = _executed(robot, motion, settle=0.1)
-        robot.set_gripper(True)
+        robot.set_gripper_closed(True)
         info["sim_time"] += robot.hold(self.gripper_time)
-        lifted = _executed(robot, _replan_from_here(robot, lift_motion), settle=0.3)
+        lifted = _executed(robot, robot.replan_from_here(lift_motion), settle=0.3)
         info["sim_time"] += lifted["sim_time"]
         info["planning_time"] += lift_motion.planning_time
         info["tracking_error"] = max(info["tracking_error"], lifted["tracking_error"])
         for key in ("peak_joint_velocity", "peak_joint_acceleration", "peak_joint_jerk"):
             info[key] = max(info[key], lifted[key])
         return info
-
-
-def _replan_from_here(robot: Robot, motion: Motion) -> Motion:
-    """The same joint goal, planned from where the joints are now (the grasp leaves them a
-    little off the plan's end): same branch, same duration, no new IK."""
-    q_now = robot.joints()[0]
-    tr = motion.trajectory
-    traj = plan(np.vstack([q_now, motion.q_via[-1]]), tr.times, method=tr.method, via_rule=tr.via_rule, dt=tr.dt)
-    return Motion(np.vstack([q_now, motion.q_via[-1]]), motion.branches, traj, motion.planning_time)
 
 
 class EEDelta(ActionMode):
@@ -326,8 +299,7 @@ jump to another branch) counts as an IK failure (`ik_reason="joint_jump"`): the 
         t0 = time.perf_counter()
         info = {"ik_failed": False, "ik_reason": "", "ik_branch": -1}
         try:
-            q, branch = robot.arm.ik_closest(top_down_pose(target, yaw), robot.q_cmd,
-                                             return_branch=True)
+            q, branch = robot.solve(top_down_pose(target, yaw))
             if np.abs(q - robot.q_cmd).max() > self.max_joint_step:
                 raise UnreachablePose("joint_jump", "the nearest solution is on another branch")
             info["ik_branch"] = branch
@@ -335,7 +307,7 @@ jump to another branch) counts as an IK failure (`ik_reason="joint_jump"`): the 
             q = robot.q_cmd
             info.update(ik_failed=True, ik_reason=err.reason)
         info["planning_time"] = time.perf_counter() - t0
-        robot.set_gripper(bool(a[4] > 0))
+        robot.set_gripper_closed(bool(a[4] > 0))
         info["sim_time"] = robot.servo(q)
         return info
 
@@ -357,9 +329,8 @@ class JointDelta(ActionMode):
 
     def apply(self, action, robot):
         a = np.asarray(action, dtype=float)
-        lim = robot.arm.limits
-        q = np.clip(robot.q_cmd + self.max_step * a[:6], lim[:, 0], lim[:, 1])
-        robot.set_gripper(bool(a[6] > 0))
+        q = robot.clip_to_limits(robot.q_cmd + self.max_step * a[:6])
+        robot.set_gripper_closed(bool(a[6] > 0))
         return {"ik_failed": False, "ik_reason": "", "ik_branch": -1, "planning_time": 0.0,
                 "sim_time": robot.servo(q)}
 

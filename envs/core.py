@@ -1,46 +1,49 @@
-"""The Gymnasium environment of the 6R arm grasping a ball in PyBullet."""
+"""The Gymnasium environment: a simulator, a robot, a task and an action mode, composed
+(panda-gym's ``RobotTaskEnv`` is the model). The task and the mode come from the id's row of
+:mod:`arm6r_gym.envs.registry`; nothing here knows which task it runs."""
 
 from __future__ import annotations
 
+import contextlib
+import importlib
 import inspect
-import math
 import os
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from arm6r_gym import checks
 from arm6r_gym.envs import observation
 from arm6r_gym.envs.actions import ACTION_MODES
-from arm6r_gym.envs.robot import Robot, top_down_pose
-from arm6r_gym.envs.task import BallGraspTask, SpawnRegion
+from arm6r_gym.envs.observation import ROBOT_FIELDS, ObservationTable
+from arm6r_gym.envs.registry import TASKS
+from arm6r_gym.envs.robot import HOME_HAND_POSITION, SETTLE_TIME, Robot, home_joints
+from arm6r_gym.envs.tasks import Task
 from arm6r_gym.kinematics import BRANCH_NAMES
 from arm6r_gym.robot import Arm6R
 from arm6r_gym.sim import SOLVER_ITERATIONS, Simulator
 
-__all__ = ["Arm6RBallGraspEnv", "HOME_HAND_POSITION", "observe"]
-
-#: Where the hand waits, pointing down, at the start of every episode (m).
-HOME_HAND_POSITION = (0.48, 0.0, 0.22)
-#: Simulated seconds the arm settles at home when the env is made (the start of every episode).
-SETTLE_TIME = 1.5
-
-_BALL_FROM_HAND = observation.SLICES["ball_from_hand"]
+__all__ = ["HOME_HAND_POSITION", "SETTLE_TIME", "Arm6RBallGraspEnv", "Arm6RTaskEnv", "task_class"]
 #: What an observation holds: the state vector, a camera image, or both (goals always).
 OBS_MODES = ("state", "rgb", "state+rgb")
 #: The camera of image observations (Simulator.camera keywords): the workspace from the front left.
 DEFAULT_CAMERA = {"target": (0.3, 0.0, 0.2), "distance": 1.1, "yaw": 50.0, "pitch": -30.0}
 
 
-class Arm6RBallGraspEnv(gym.Env):
+class Arm6RTaskEnv(gym.Env):
     """## Description
 
-    The six-joint arm of SPEC.md (DH model, closed-form IK with the least-joint-change rule,
-    cubic or quintic joint trajectories) stands at the origin of a floor in PyBullet; a ball
-    of radius 0.025 m lies on the floor in front of it. Grasp the ball with the parallel
-    gripper and lift it 0.10 m. The action mode decides what one action is: a via-point the
+    The six-joint arm (its DH model, closed-form IK with the least-joint-change rule, cubic or
+    quintic joint trajectories: docs/mathematics.md#the-arm-and-its-dh-model) stands at the
+    origin of a floor in PyBullet; a ball of radius 0.025 m lies on the floor in front of it.
+    The task (``task``, the ``{{Task}}`` of the id ``Arm6RBall{{Task}}{{Mode}}-v0``) says what to do with it; this page
+    describes ``Grasp``: grasp the ball with the parallel gripper and lift it 0.10 m (other
+    tasks add their rows to the observation and say so in their class docstrings). The
+    action mode decides what one action is: a via-point the
     built-in IK and planner execute (``ViaPoint``), the source's whole via-point path
     (``ViaSequence``), or low-level steps (``EEDelta``, ``JointDelta``).
 
@@ -102,6 +105,8 @@ class Arm6RBallGraspEnv(gym.Env):
 
     ``gym.make("Arm6RBallGraspViaPoint-v0", interpolation="quintic", render_mode="rgb_array")``
 
+    * ``task``: a row of ``registry.TASKS`` ("Grasp") or a :class:`~arm6r_gym.envs.tasks.Task`
+      subclass; ``task_kwargs``: options of the task's class (an unknown one is a ``TypeError``);
     * ``action_mode``: "ViaPoint", "ViaSequence", "EEDelta" or "JointDelta";
     * ``reward_type``: "sparse" or "dense"; ``interpolation``: "cubic" or "quintic" (the
       source's) or "spline" (a C² cubic spline through all via-points, rest at both ends);
@@ -115,8 +120,8 @@ class Arm6RBallGraspEnv(gym.Env):
       step, the servo rate; 0.05 gives the 50 ms staircase, for comparison only),
       ``servo_ramp`` (True: a low-level target is fed as a ramp over its control period),
       ``solver_iterations`` (50: PyBullet's constraint-solver iterations per physics step;
-      fewer run faster, but the fingers sink into the ball and it slips in the hand, README
-      "Cheaper physics?"),
+      fewer run faster, but the fingers sink into the ball and it slips in the hand:
+      docs/results.md#cheaper-physics),
       ``ik_penalty`` (0.1), ``terminate_on_success`` (True), ``render_mode``,
       ``render_width``/``render_height``;
     * ``obs_mode``: "state" (default), "rgb" (a camera image instead of the state vector)
@@ -151,26 +156,26 @@ class Arm6RBallGraspEnv(gym.Env):
 
     ## Version History
 
-    * v0: first release. Since then, within v0: setpoints at the servo rate, settled starts
-      (issue 9); ViaPoint clips unreachable via-points (issue 12; ``unreachable="stay"`` is the
-      earlier behaviour).
+    * v0: the initial version. Within v0, planned motions reach the motors at the servo rate,
+      episodes start from a settled arm, and ViaPoint clips an unreachable via-point to the last
+      reachable pose on the way (``unreachable="stay"`` keeps the first release's behaviour);
+      see CHANGELOG.md.
     """
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 20}
 
-    def __init__(self, action_mode: str = "ViaPoint", reward_type: str = "sparse",
-                 interpolation: str = "quintic", render_mode: str | None = None,
+    def __init__(self, task: str | type[Task] = "Grasp", action_mode: str = "ViaPoint",
+                 reward_type: str = "sparse", interpolation: str = "quintic", render_mode: str | None = None,
                  frame: str | None = None, orientation: str | None = None,
                  variable_duration: bool | None = None, n_points: int | None = None,
-                 action_mode_kwargs: dict | None = None,
+                 action_mode_kwargs: dict | None = None, task_kwargs: dict | None = None,
                  robot_config: str | Path | None = None, control_period: float = 0.05,
                  physics_hz: float = 240.0, setpoint_period: float | None = None, servo_ramp: bool = True,
                  solver_iterations: int = SOLVER_ITERATIONS, ik_penalty: float = 0.1,
                  terminate_on_success: bool = True, render_width: int = 480, render_height: int = 360,
                  timing_info: bool = False, obs_mode: str = "state",
                  image_size: tuple[int, int] = (84, 84), camera: dict | None = None):
-        if action_mode not in ACTION_MODES:
-            raise ValueError(f"action_mode must be one of {sorted(ACTION_MODES)}, got {action_mode!r}")
+        checks.choice("action_mode", action_mode, sorted(ACTION_MODES))
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, "
                              f"got {render_mode!r}")
@@ -179,8 +184,7 @@ class Arm6RBallGraspEnv(gym.Env):
                            setpoint_period=setpoint_period, solver_iterations=solver_iterations,
                            flags={"terminate_on_success": terminate_on_success, "timing_info": timing_info,
                                   "servo_ramp": servo_ramp})
-        if obs_mode not in OBS_MODES:
-            raise ValueError(f"obs_mode must be one of {OBS_MODES}, got {obs_mode!r}")
+        checks.choice("obs_mode", obs_mode, OBS_MODES)
         if (not isinstance(image_size, (tuple, list)) or len(image_size) != 2
                 or not all(isinstance(v, int) and not isinstance(v, bool) and 8 <= v <= 1024 for v in image_size)):
             raise ValueError(f"image_size must be (width, height), integers in [8, 1024], got {image_size!r}")
@@ -192,6 +196,8 @@ class Arm6RBallGraspEnv(gym.Env):
             # "human" needs a display: without one, say so in this instance's metadata, so
             # Gymnasium's check_env (which makes the env once per declared mode) passes headless
             self.metadata = {**type(self).metadata, "render_modes": ["rgb_array"]}
+        task_cls = task_class(task)
+        task_kwargs = _options(f"task {task_cls.__name__}", task_cls, task_kwargs, reserved=("sim",))
         mode_kwargs = _mode_kwargs(action_mode, action_mode_kwargs, frame=frame, orientation=orientation,
                                    variable_duration=variable_duration, n_points=n_points)
         self.arm = Arm6R.from_yaml(robot_config) if robot_config else Arm6R.default()
@@ -200,31 +206,39 @@ class Arm6RBallGraspEnv(gym.Env):
         self.render_size = (int(render_width), int(render_height))
         self.terminate_on_success = terminate_on_success
         self.timing_info = timing_info
+        self.obs_mode, self.image_size, self.camera = obs_mode, (int(image_size[0]), int(image_size[1])), camera
         self.sim = Simulator(self.arm, gui=render_mode == "human", physics_hz=physics_hz,
                              control_period=control_period, setpoint_period=setpoint_period,
                              servo_ramp=servo_ramp, solver_iterations=int(solver_iterations))
         self.robot = Robot(self.arm, self.sim, interpolation=interpolation)
-        self.task = BallGraspTask(reward_type=reward_type, sim=self.sim, ik_penalty=ik_penalty,
-                                  spawn=SpawnRegion())
-        self.q_home = self.arm.ik_closest(top_down_pose(HOME_HAND_POSITION, 0.0), np.zeros(6))
+        self.task = task_cls(sim=self.sim, reward_type=reward_type, ik_penalty=ik_penalty, **task_kwargs)
+        #: the layout of the ``observation`` vector: the robot's fields, then the task's
+        self.obs_table = ObservationTable(ROBOT_FIELDS + tuple(self.task.obs_fields))
         self.action_space = self.action_mode.space
-        box = spaces.Box(-10.0, 10.0, shape=(3,), dtype=np.float32)
-        high = observation.bounds()
-        self.obs_mode, self.image_size, self.camera = obs_mode, (int(image_size[0]), int(image_size[1])), camera
-        obs_spaces = {}
-        if obs_mode != "rgb":
-            obs_spaces["observation"] = spaces.Box(-high, high, dtype=np.float32)
-        if obs_mode != "state":
-            w, h = self.image_size
-            obs_spaces["image"] = spaces.Box(0, 255, shape=(h, w, 3), dtype=np.uint8)
-        self.observation_space = spaces.Dict({**obs_spaces, "achieved_goal": box, "desired_goal": box})
-        # The start state: the arm at home, settled under its motors (the integral loop has
-        # taken up gravity), so an episode's first motion starts without a torque jump.
-        self.robot.reset(self.q_home)
-        self.sim.place_ball(self.task.spawn.sample(np.random.default_rng(0), self.task.ball_radius))
-        self.robot.hold(SETTLE_TIME)
-        self._initial_state = self.sim.snapshot()
+        self.observation_space = self._observation_space()
+        self.q_home = home_joints(self.arm)
+        self._initial_state = self._settled_start()
         self._closed = False
+
+    def _observation_space(self) -> spaces.Dict:
+        goal = spaces.Box(-10.0, 10.0, shape=(3,), dtype=np.float32)
+        high = self.obs_table.bounds()
+        parts = {}
+        if self.obs_mode != "rgb":
+            parts["observation"] = spaces.Box(-high, high, dtype=np.float32)
+        if self.obs_mode != "state":
+            w, h = self.image_size
+            parts["image"] = spaces.Box(0, 255, shape=(h, w, 3), dtype=np.uint8)
+        return spaces.Dict({**parts, "achieved_goal": goal, "desired_goal": goal})
+
+    def _settled_start(self):
+        """The start state of every episode: the arm at home, settled under its motors (the
+        integral loop has taken up gravity), so an episode's first motion starts without a
+        torque jump; the task's objects where a first draw puts them."""
+        self.robot.reset(self.q_home)
+        self.task.reset(np.random.default_rng(0))
+        self.robot.hold(SETTLE_TIME)
+        return self.sim.snapshot()
 
     # ------------------------------------------------------------------ gym API
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -241,10 +255,9 @@ class Arm6RBallGraspEnv(gym.Env):
 
     def step(self, action):
         action = self._check_action(action)
-        meter = self.robot.torque_meter()
-        meter.reset()
-        info = self.action_mode.apply(action, self.robot)          # act and simulate
-        info.update(meter.read())                                  # what the motors did
+        with self.robot.metered() as motors:
+            info = self.action_mode.apply(action, self.robot)      # act and simulate
+        info.update(motors)                                        # what the motors did
         obs = self._get_obs()                                      # observe
         reward, terminated, info = self._judge(obs, info)          # judge
         return self._public(obs), reward, terminated, False, info
@@ -257,6 +270,17 @@ class Arm6RBallGraspEnv(gym.Env):
         if self.render_mode == "rgb_array":
             return self.sim.render(*self.render_size)
         return None
+
+    def observe(self) -> dict:
+        """The observation of the present state, as :meth:`reset` and :meth:`step` return it."""
+        return self._public(self._get_obs())
+
+    @contextlib.contextmanager
+    def every_control_period(self, callback: Callable[[], object]):
+        """Call ``callback()`` at the end of every control period simulated inside the block,
+        e.g. ``frames.append(env.render())`` for a video of the motion within a step."""
+        with self.sim.every_control_period(callback):
+            yield
 
     def close(self):
         if not self._closed:
@@ -287,7 +311,13 @@ class Arm6RBallGraspEnv(gym.Env):
 
     def _get_obs(self) -> dict:
         """Every reading (the state vector always: the reward needs it), the image if asked."""
-        full = observe(self.robot, self.task)
+        q, qd = self.robot.joints()
+        T = self.robot.hand_pose()
+        parts = {"joints": q, "joint_velocities": qd, "hand": T[:3, 3], "hand_x": T[:3, 0], "hand_z": T[:3, 2],
+                 "opening": self.robot.gripper_opening(), **self.task.observe(T)}
+        full = {"observation": self.obs_table.assemble(parts),
+                "achieved_goal": self.task.achieved_goal().astype(np.float32),
+                "desired_goal": np.asarray(self.task.goal, dtype=np.float32)}
         if self.obs_mode != "state":
             full["image"] = self.sim.render(*self.image_size, **self.camera)
         return full
@@ -300,9 +330,8 @@ class Arm6RBallGraspEnv(gym.Env):
 
     def _judge(self, obs: dict, info: dict):
         ball, goal = obs["achieved_goal"].tolist(), obs["desired_goal"].tolist()
-        info["hand_ball_distance"] = math.hypot(*obs["observation"][_BALL_FROM_HAND].tolist())
-        info["ball_held"] = self.task.ball_held()
-        info["ball_lift"] = ball[2] - float(self.task.ball_start[2])
+        vector, slices = obs["observation"], self.obs_table.slices
+        self.task.step_info({f.name: vector[slices[f.name]] for f in self.task.obs_fields}, info)
         info["ik_branch_name"] = BRANCH_NAMES[info["ik_branch"]] if info.get("ik_branch", -1) >= 0 else ""
         success = self.task.step_success(ball, goal)
         info["is_success"] = success
@@ -313,7 +342,10 @@ class Arm6RBallGraspEnv(gym.Env):
         return reward, terminated, info
 
 
-_NO_COPY = ("an Arm6RBallGraspEnv owns a live PyBullet world and cannot be copied or pickled; "
+#: The name of the first release's class, kept for code that imports it.
+Arm6RBallGraspEnv = Arm6RTaskEnv
+
+_NO_COPY = ("an arm6r-gym env owns a live PyBullet world and cannot be copied or pickled; "
             "pass a constructor instead, e.g. lambda: gym.make(env_id, **kwargs) (as SubprocVecEnv "
             "and gymnasium.make_vec take)")
 
@@ -324,47 +356,40 @@ MAX_RENDER_SIDE = 4096
 def _check_make_kwargs(*, control_period, physics_hz, ik_penalty, render_width, render_height,
                        setpoint_period, solver_iterations, flags) -> None:
     """Every numeric ``gym.make`` argument checked before anything is built; the error names it."""
-    def real(name, value):
-        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-            raise TypeError(f"{name} must be a number, got {type(value).__name__} {value!r}")
-        if not math.isfinite(value):
-            raise ValueError(f"{name} must be finite, got {value!r}")
-        return float(value)
-
-    def integer(name, value, low, high):
-        if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-            raise TypeError(f"{name} must be an integer, got {type(value).__name__} {value!r}")
-        if not low <= value <= high:
-            raise ValueError(f"{name} must be in [{low}, {high}], got {value!r}")
-
-    if not 0 < real("control_period", control_period) <= 1.0:
-        raise ValueError(f"control_period must be in (0, 1] seconds, got {control_period!r}")
-    if not 10 <= real("physics_hz", physics_hz) <= 10_000:
-        raise ValueError(f"physics_hz must be in [10, 10000], got {physics_hz!r}")
-    if not real("ik_penalty", ik_penalty) >= 0:
-        raise ValueError(f"ik_penalty must be >= 0, got {ik_penalty!r}")
-    integer("solver_iterations", solver_iterations, 1, 1000)
-    integer("render_width", render_width, 1, MAX_RENDER_SIDE)
-    integer("render_height", render_height, 1, MAX_RENDER_SIDE)
-    if setpoint_period is not None and not 0 < real("setpoint_period", setpoint_period) <= control_period:
-        raise ValueError(f"setpoint_period must be in (0, control_period] s or None, got {setpoint_period!r}")
+    checks.number("control_period", control_period, low=0, high=1.0, low_open=True, unit=" seconds")
+    checks.number("physics_hz", physics_hz, low=10, high=10_000)
+    checks.number("ik_penalty", ik_penalty, low=0)
+    checks.integer("solver_iterations", solver_iterations, 1, 1000)
+    checks.integer("render_width", render_width, 1, MAX_RENDER_SIDE)
+    checks.integer("render_height", render_height, 1, MAX_RENDER_SIDE)
+    if setpoint_period is not None:
+        checks.number("setpoint_period", setpoint_period, low=0, high=float(control_period), low_open=True,
+                      unit=" s (or None)")
     for name, value in flags.items():
-        if not isinstance(value, (bool, np.bool_)):
-            raise TypeError(f"{name} must be True or False, got {type(value).__name__} {value!r}")
+        checks.flag(name, value)
 
 
-def observe(robot: Robot, task: BallGraspTask) -> dict:
-    """The Dict observation of the env: the robot's readings and the task's ball and goal, laid
-    out by the table in :mod:`arm6r_gym.envs.observation`."""
-    q, qd = robot.joints()
-    T = robot.hand_pose()
-    ball, ball_v = task.ball_state()
-    obs = observation.assemble({
-        "joints": q, "joint_velocities": qd, "hand": T[:3, 3], "hand_x": T[:3, 0], "hand_z": T[:3, 2],
-        "opening": robot.gripper_opening(), "ball": ball, "ball_velocity": ball_v,
-        "ball_from_hand": ball - T[:3, 3]})
-    return {"observation": obs, "achieved_goal": ball.astype(np.float32),
-            "desired_goal": np.asarray(task.goal, dtype=np.float32)}
+def task_class(task: str | type[Task]) -> type[Task]:
+    """The :class:`Task` subclass named by a row of ``registry.TASKS``, or ``task`` itself."""
+    if isinstance(task, type) and issubclass(task, Task):
+        return task
+    if task not in TASKS:
+        raise ValueError(f"task must be one of {sorted(TASKS)} or a Task subclass, got {task!r}")
+    module, _, name = TASKS[task].cls.partition(":")
+    return getattr(importlib.import_module(module), name)
+
+
+def _options(owner: str, cls, given: dict | None, reserved: tuple[str, ...] = ()) -> dict:
+    """``given`` checked against the keywords of ``cls``: an option it does not have (or one
+    the env sets itself) is a TypeError naming it and listing the options."""
+    if given is not None and not isinstance(given, dict):
+        raise TypeError(f"{owner} options must be a dict, got {type(given).__name__}")
+    params = [p for p in inspect.signature(cls.__init__).parameters if p != "self"]
+    settable = [p for p in params if p not in reserved]
+    for name in given or {}:
+        if name not in settable:
+            raise TypeError(f"{owner} has no option {name!r} (options: {', '.join(settable) or 'none'})")
+    return dict(given or {})
 
 
 def _mode_kwargs(action_mode: str, explicit: dict | None, **shortcuts) -> dict:
@@ -379,18 +404,13 @@ def _mode_kwargs(action_mode: str, explicit: dict | None, **shortcuts) -> dict:
             if name in kwargs:
                 raise TypeError(f"{name} given both directly and in action_mode_kwargs")
             kwargs[name] = value
-    params = inspect.signature(ACTION_MODES[action_mode].__init__).parameters
-    for name in kwargs:
-        if name not in params or name == "self":
-            known = ", ".join(p for p in params if p != "self") or "none"
-            raise TypeError(f"action mode {action_mode} has no option {name!r} (options: {known})")
-    return kwargs
+    return _options(f"action mode {action_mode}", ACTION_MODES[action_mode], kwargs)
 
 
 def _fill_docstring():
     rows = "\n    ".join(observation.markdown_table().splitlines())
     tables = {m: "\n    ".join(ACTION_MODES[m].TABLE.splitlines()) for m in ACTION_MODES}
-    Arm6RBallGraspEnv.__doc__ = Arm6RBallGraspEnv.__doc__.format(obs=rows, **tables)
+    Arm6RTaskEnv.__doc__ = Arm6RTaskEnv.__doc__.format(obs=rows, **tables)
 
 
 _fill_docstring()

@@ -1,6 +1,7 @@
-"""The observation vector, defined once: one table of fields (name, size, bounds, meaning)
-gives the vector's layout, its ``Box`` bounds, the docstring/README table with indices and
-named slices (``SLICES["ball"]``) that policies and the env use instead of numbers.
+"""The observation vector, defined once: a table of fields (name, size, bounds, meaning)
+gives the vector's layout, its ``Box`` bounds, the docs' table with indices and named slices
+(``SLICES["ball"]``) that policies and the env use instead of numbers. The robot's fields come
+first, then the task's (:attr:`arm6r_gym.envs.tasks.Task.obs_fields`).
 
 >>> SLICES["ball"], SIZE
 (slice(22, 25, None), 31)
@@ -12,7 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["FIELDS", "SIZE", "SLICES", "ObsField", "bounds", "markdown_table"]
+__all__ = ["BALL_FIELDS", "FIELDS", "ROBOT_FIELDS", "SIZE", "SLICES", "ObsField", "ObservationTable",
+           "assemble", "bounds", "markdown_table"]
 
 
 @dataclass(frozen=True)
@@ -25,42 +27,63 @@ class ObsField:
 
 # Joint stops sit a little past ±π / ±90°, unit axes may round past 1: loose bounds, so a
 # reading is never outside its Box (SB3 feeds Box values to the network unscaled).
-FIELDS: tuple[ObsField, ...] = (
+#: What the robot reports, in every task.
+ROBOT_FIELDS: tuple[ObsField, ...] = (
     ObsField("joints", 6, np.pi + 0.1, "joint angles q1..q6, rad"),
     ObsField("joint_velocities", 6, 100.0, "joint velocities, rad/s"),
     ObsField("hand", 3, 10.0, "hand position (frame H), m"),
     ObsField("hand_x", 3, 1.01, "hand x axis, the normal of the closing direction"),
     ObsField("hand_z", 3, 1.01, "hand approach axis z"),
     ObsField("opening", 1, 1.0, "gripper opening between the finger pads, m"),
+)
+#: What every ball task reports of its ball.
+BALL_FIELDS: tuple[ObsField, ...] = (
     ObsField("ball", 3, 10.0, "ball position, m"),
     ObsField("ball_velocity", 3, 100.0, "ball velocity, m/s"),
     ObsField("ball_from_hand", 3, 20.0, "ball minus hand position, m"),
 )
 
-SLICES: dict[str, slice] = {}
-_start = 0
-for _f in FIELDS:
-    SLICES[_f.name] = slice(_start, _start + _f.size)
-    _start += _f.size
-#: Length of the ``observation`` vector.
-SIZE = _start
+
+class ObservationTable:
+    """The layout of one env's ``observation`` vector: its fields in order."""
+
+    def __init__(self, fields: tuple[ObsField, ...]):
+        names = [f.name for f in fields]
+        if len(set(names)) != len(names):
+            raise ValueError(f"observation fields must have distinct names, got {names}")
+        self.fields = tuple(fields)
+        self.slices: dict[str, slice] = {}
+        start = 0
+        for f in self.fields:
+            self.slices[f.name] = slice(start, start + f.size)
+            start += f.size
+        #: length of the vector
+        self.size = start
+
+    def bounds(self) -> np.ndarray:
+        """(size,) float32 upper bounds (the lower bounds are their negatives)."""
+        return np.concatenate([np.full(f.size, f.bound) for f in self.fields]).astype(np.float32)
+
+    def assemble(self, parts: dict) -> np.ndarray:
+        """The float32 vector from a value for every field name (each of the field's size)."""
+        return np.concatenate([np.ravel(parts[f.name]) for f in self.fields]).astype(np.float32)
+
+    def markdown(self) -> str:
+        """| indices | name | meaning | bound | rows, for the docs and the env docstring."""
+        rows = ["| indices | field | meaning | Box bound |", "|---|---|---|---|"]
+        for f in self.fields:
+            s = self.slices[f.name]
+            idx = f"{s.start}" if f.size == 1 else f"{s.start}-{s.stop - 1}"
+            rows.append(f"| {idx} | `{f.name}` | {f.meaning} | ±{f.bound:g} |")
+        return "\n".join(rows)
 
 
-def bounds() -> np.ndarray:
-    """(SIZE,) float32 upper bounds (the lower bounds are their negatives)."""
-    return np.concatenate([np.full(f.size, f.bound) for f in FIELDS]).astype(np.float32)
-
-
-def assemble(parts: dict) -> np.ndarray:
-    """The float32 vector from a value for every field name (each of the field's size)."""
-    return np.concatenate([np.ravel(parts[f.name]) for f in FIELDS]).astype(np.float32)
-
-
-def markdown_table() -> str:
-    """| indices | name | meaning | bound | rows, for the README and the env docstring."""
-    rows = ["| indices | field | meaning | Box bound |", "|---|---|---|---|"]
-    for f in FIELDS:
-        s = SLICES[f.name]
-        idx = f"{s.start}" if f.size == 1 else f"{s.start}-{s.stop - 1}"
-        rows.append(f"| {idx} | `{f.name}` | {f.meaning} | ±{f.bound:g} |")
-    return "\n".join(rows)
+#: The table of the ball tasks: the robot's fields, then the ball's (a task may add more after).
+BALL_TABLE = ObservationTable(ROBOT_FIELDS + BALL_FIELDS)
+FIELDS = BALL_TABLE.fields
+SLICES = BALL_TABLE.slices
+#: Length of the ball tasks' ``observation`` vector.
+SIZE = BALL_TABLE.size
+bounds = BALL_TABLE.bounds
+assemble = BALL_TABLE.assemble
+markdown_table = BALL_TABLE.markdown

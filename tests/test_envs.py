@@ -17,8 +17,8 @@ from stable_baselines3.common.vec_env import SubprocVecEnv
 
 import arm6r_gym
 from arm6r_gym import ENV_IDS, Arm6R
-from arm6r_gym.envs.core import HOME_HAND_POSITION
-from arm6r_gym.envs.task import SpawnRegion
+from arm6r_gym.envs.robot import HOME_HAND_POSITION
+from arm6r_gym.envs.tasks.grasp import SpawnRegion
 
 MODES = ["ViaPoint", "ViaSequence", "EEDelta", "JointDelta"]
 #: Warnings that check_env may print and we accept (none so far).
@@ -130,7 +130,7 @@ def test_two_envs_never_share_a_world():
     for _ in range(10):
         a.step(np.ones(7, dtype=np.float32))
     np.testing.assert_array_equal(b.unwrapped._get_obs()["observation"], obs_b["observation"])
-    assert a.unwrapped.sim.client._client != b.unwrapped.sim.client._client
+    assert a.unwrapped.sim.scene.client_id != b.unwrapped.sim.scene.client_id
     a.close()
     b.close()
 

@@ -18,9 +18,10 @@ import pytest
 import yaml
 
 import arm6r_gym  # noqa: F401
-from arm6r_gym import Arm6R, UnreachablePose, cli
+from arm6r_gym import Arm6R, UnreachablePose
 from arm6r_gym.agents.train import TrainArgs, train
-from arm6r_gym.envs.task import BallGraspTask
+from arm6r_gym.apps import cli
+from arm6r_gym.envs.tasks.grasp import BallGraspTask
 from arm6r_gym.files import atomic_path, atomic_write_text, remove_run_folder
 from arm6r_gym.trajectory import MIN_SEGMENT, plan
 
@@ -255,7 +256,7 @@ def test_robot_name_cannot_break_the_urdf(tmp_path):
 
     arm = Arm6R(lengths=Arm6R.default().lengths, limits=Arm6R.default().limits, name='a"/><evil/>&')
     with Simulator(arm) as sim:
-        assert sim.client.getBodyInfo(sim.robot)[1].decode() == 'a"/><evil/>&'
+        assert sim.scene.client.getBodyInfo(sim.scene.arm_body)[1].decode() == 'a"/><evil/>&'
 
 
 # --------------------------------------------------------------- bad input: planner

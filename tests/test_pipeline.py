@@ -25,18 +25,10 @@ def _via_sequence_episode(method: str, seed: int = 3, **kwargs):
     obs, _ = env.reset(seed=seed)
     action, _ = PlannerPolicy(env).predict(obs)
     _, durations = base.action_mode.decode(action)
-    setpoints = []
-    control = base.sim._control
-
-    def spy(*args, **kw):                       # every setpoint the arm's motors receive
-        setpoints.append(kw["targetPositions"])
-        return control(*args, **kw)
-
-    base.sim._control = spy
-    with base.sim.recording() as rec:
+    with base.sim.recording() as rec:           # every physics step: torques, velocities, setpoints
         _, _, _, _, info = env.step(action)
     env.close()
-    return rec, info, np.asarray(setpoints), durations, base.sim.physics_dt
+    return rec, info, rec["setpoints"], durations, base.sim.physics_dt
 
 
 def test_via_sequence_setpoints_follow_the_plan_every_physics_step_and_the_polynomials_differ():
@@ -63,7 +55,10 @@ def test_via_sequence_setpoints_follow_the_plan_every_physics_step_and_the_polyn
 def test_the_50ms_staircase_is_still_available_for_comparison():
     rec, info, setpoints, durations, dt = _via_sequence_episode("quintic", setpoint_period=0.05)
     n_path = int(round(float(np.sum(durations)) / dt))
-    assert len(setpoints) < n_path / 6, "one setpoint every 12 physics steps"
+    path = setpoints[:n_path]
+    changes = np.flatnonzero(np.any(np.diff(path, axis=0) != 0, axis=1)) + 1
+    assert len(changes) < n_path / 6, "a new setpoint every 12 physics steps, not every step"
+    assert set(np.diff(changes)) == {12}
     t = dt * np.arange(1, n_path + 1)
     coarse = torque_metrics(rec["torques"][:n_path], rec["qd"][:n_path], t, np.cumsum(durations)[:-1], dt)
     assert coarse["max_torque_step"] > 1.0                          # the staircase shakes the arm
@@ -93,7 +88,7 @@ def test_plan_through_is_pure_and_execute_runs_it():
     env.reset(seed=1)
     robot = base.robot
     sc = scenario_from_seed(1)
-    state = base.sim.save_state()
+    state = base.sim.scene.save_state()
     q_before = robot.joints()[0]
     poses = [base.arm.fk(q) for q in sc.q_via[1:]]
     motion = robot.plan_through(poses, np.diff(sc.times))
@@ -106,7 +101,7 @@ def test_plan_through_is_pure_and_execute_runs_it():
     assert stats.sim_time == pytest.approx(3.5)
     with pytest.raises(UnreachablePose):
         robot.plan_through([base.arm.pose(3.0, 0, 0, 0, 0, 0)], [1.0])
-    base.sim.restore_state(state)
+    base.sim.scene.restore_state(state)
     env.close()
 
 
@@ -153,11 +148,11 @@ def test_observation_table_is_the_layout_of_the_vector():
     assert o.shape == (observation.SIZE,) and env.observation_space["observation"].shape == o.shape
     s = observation.SLICES
     # each named slice holds what the simulator's own frames say
-    np.testing.assert_allclose(o[s["hand"]], base.sim.hand_pose()[:3, 3], atol=1e-6)
+    np.testing.assert_allclose(o[s["hand"]], base.sim.scene.hand_pose()[:3, 3], atol=1e-6)
     np.testing.assert_allclose(o[s["ball"]], obs["achieved_goal"], atol=1e-7)
     np.testing.assert_allclose(o[s["ball_from_hand"]], o[s["ball"]] - o[s["hand"]], atol=1e-6)
-    np.testing.assert_allclose(o[s["joints"]], base.sim.joint_state()[0], atol=1e-6)
-    assert o[s["opening"]][0] == pytest.approx(base.sim.gripper_opening(), abs=1e-6)
+    np.testing.assert_allclose(o[s["joints"]], base.sim.scene.joint_state()[0], atol=1e-6)
+    assert o[s["opening"]][0] == pytest.approx(base.sim.scene.gripper_opening(), abs=1e-6)
     np.testing.assert_allclose(env.observation_space["observation"].high, observation.bounds())
     table = observation.markdown_table()
     assert "| 22-24 | `ball` |" in table and table.count("\n") == len(observation.FIELDS) + 1

@@ -8,18 +8,20 @@ import pytest
 
 from arm6r_gym.kinematics import dh_transforms
 from arm6r_gym.sim import Simulator, build_urdf
+from arm6r_gym.envs.tasks.grasp import BALL
 from arm6r_gym.sim.urdf import JOINT_STOP_MARGIN
 from arm6r_gym.trajectory import plan
 from tests.conftest import random_joints
 
 #: RMS joint tracking error bound (rad) of a 3 s quintic via-point path at the default
-#: gains and 50 ms setpoints; measured 0.012 rad (see the issue note), bound with margin.
+#: gains and 50 ms setpoints, with margin over what it measures.
 TRACKING_RMS_BOUND = 0.02
 
 
 @pytest.fixture(scope="module")
 def sim(arm):
     s = Simulator(arm)
+    s.ball = BALL.build(s)
     yield s
     s.close()
 
@@ -58,10 +60,10 @@ def test_pybullet_link_frames_equal_the_dh_frames(arm, sim):
         sim.reset(qi)
         for i in range(6):
             expected = Fi[i] @ _rz(qi[i])      # URDF link i+1 = DH frame i turned by q_{i+1}
-            got = sim.link_matrix(sim.link_ids[i])
+            got = sim.scene.link_matrix(sim.scene.link_ids[i])
             pos_err = max(pos_err, np.linalg.norm(got[:3, 3] - expected[:3, 3]))
             rot_err = max(rot_err, _rotation_angle(got[:3, :3], expected[:3, :3]))
-        H = sim.hand_pose()
+        H = sim.scene.hand_pose()
         pos_err = max(pos_err, np.linalg.norm(H[:3, 3] - Fi[6][:3, 3]))
         rot_err = max(rot_err, _rotation_angle(H[:3, :3], Fi[6][:3, :3]))
     assert pos_err <= 1e-6, f"link position error {pos_err} m"
@@ -82,40 +84,43 @@ def _via_path(arm):
 @pytest.mark.parametrize("method", ["quintic", "cubic"])
 def test_tracking_error_of_a_via_point_path(arm, sim, method):
     Q = _via_path(arm)
-    sim.reset(Q[0], ball_position=[1.5, 1.5, 0.025])
+    sim.reset(Q[0])
+    sim.scene.place(sim.ball, [1.5, 1.5, 0.025])
     sim.hold(0.3)
     traj = plan(Q, [0, 1, 2, 3], method=method, dt=sim.control_period)
     stats = sim.execute(traj, settle=1.0)
     assert stats.rms_tracking_error < TRACKING_RMS_BOUND
     assert stats.sim_time == pytest.approx(4.0)
     # after settling, the hand is where the kinematics says the last via-point is
-    np.testing.assert_allclose(sim.hand_pose()[:3, 3], arm.fk(Q[-1])[:3, 3], atol=3e-3)
+    np.testing.assert_allclose(sim.scene.hand_pose()[:3, 3], arm.fk(Q[-1])[:3, 3], atol=3e-3)
 
 
 @pytest.mark.parametrize("hz,iterations", [(240, 50), (120, 100)])
 def test_gripper_closes_on_a_ball_at_H_and_lifts_it_without_slipping(arm, hz, iterations):
-    """The default physics and the fastest one the README says still holds the ball: the
-    fingers stop on its surface and it stays put in the hand (with 40 iterations at 240 Hz
-    it slips 2.7 mm, with 30 the fingers sink 1.5 mm into it: benchmarks/pipeline_levers.py)."""
+    """The default physics and the fastest one the docs say still holds the ball: the
+    fingers stop on its surface and it stays put in the hand (fewer solver iterations fail
+    this: benchmarks/pipeline_levers.py, docs/results.md#cheaper-physics)."""
     sim = Simulator(arm, physics_hz=hz, solver_iterations=iterations)
-    r = sim.ball_radius
+    ball, r = BALL.build(sim), BALL.radius
     T = arm.pose(0.5, 0.05, r, np.pi, 0, 0.3)
     q = arm.ik_closest(T, np.zeros(6))
-    sim.reset(q, ball_position=T[:3, 3])
+    sim.reset(q)
+    sim.scene.place(ball, T[:3, 3])
     sim.hold(0.2)
-    sim.grip(0.0, 0.5)
-    assert sim.ball_touches_fingers()
-    assert sim.gripper_opening() == pytest.approx(2 * r, abs=1e-3)
+    sim.set_gripper_opening(0.0)
+    sim.hold(0.5)
+    assert sim.scene.fingers_touch(ball)
+    assert sim.scene.gripper_opening() == pytest.approx(2 * r, abs=1e-3)
     T_up = T.copy()
     T_up[2, 3] += 0.10
     q_up = arm.ik_closest(T_up, q)
-    offset0 = sim.ball_state()[0] - sim.hand_pose()[:3, 3]
+    offset0 = sim.scene.body_state(ball)[0] - sim.scene.hand_pose()[:3, 3]
     sim.execute(plan(np.stack([q, q_up]), [0, 1.0], via_rule="rest"), settle=1.0)   # 2 s in all
-    ball = sim.ball_state()[0]
-    offset1 = ball - sim.hand_pose()[:3, 3]
-    assert ball[2] - r == pytest.approx(0.10, abs=5e-3), "ball lifted 0.10 m"
+    lifted = sim.scene.body_state(ball)[0]
+    offset1 = lifted - sim.scene.hand_pose()[:3, 3]
+    assert lifted[2] - r == pytest.approx(0.10, abs=5e-3), "ball lifted 0.10 m"
     assert np.linalg.norm(offset1 - offset0) < 1.5e-3, "ball did not slip in the fingers"
-    assert sim.ball_touches_fingers()
+    assert sim.scene.fingers_touch(ball)
     sim.close()
 
 
@@ -125,16 +130,16 @@ def test_the_position_loop_has_the_same_bandwidth_at_every_physics_rate(arm, hz)
     motor closes that fraction of a held position error each step, so the error left after t
     is (1 - kp)^(hz t), ~exp(-24 t) whatever the rate (a fixed 0.1 would leave 0.53, 0.28 and
     0.08 after 50 ms at 120, 240 and 480 Hz)."""
-    from arm6r_gym.sim.world import POSITION_BANDWIDTH
+    from arm6r_gym.sim.control import POSITION_BANDWIDTH
 
     sim = Simulator(arm, physics_hz=hz)
     q0 = arm.ik_closest(arm.pose(0.45, 0.0, 0.25, np.pi, 0, 0), np.zeros(6))
-    sim.reset(q0, ball_position=[1.5, 1.5, 0.025])
+    sim.reset(q0)
     sim.hold(0.5)
-    start, step = sim.joint_state()[0][5], 0.02
+    start, step = sim.scene.joint_state()[0][5], 0.02
     sim.set_joint_targets(sim.setpoint + np.array([0, 0, 0, 0, 0, step]), np.zeros(6))
     sim.step(int(hz * 0.05))
-    left = (start + step - sim.joint_state()[0][5]) / step
+    left = (start + step - sim.scene.joint_state()[0][5]) / step
     sim.close()
     assert left == pytest.approx((1 - POSITION_BANDWIDTH / hz) ** (hz * 0.05), abs=0.01)
     assert left == pytest.approx(np.exp(-POSITION_BANDWIDTH * 0.05), abs=0.045)
@@ -142,27 +147,31 @@ def test_the_position_loop_has_the_same_bandwidth_at_every_physics_rate(arm, hz)
 
 def test_save_and_restore_state(arm, sim):
     q = random_joints(arm, 1, seed=12)[0]
-    sim.reset(q, ball_position=[0.5, 0, 0.025])
-    sid = sim.save_state()
+    sim.reset(q)
+    sim.scene.place(sim.ball, [0.5, 0, 0.025])
+    sid = sim.scene.save_state()
     sim.set_joint_targets(np.zeros(6))
     sim.step(100)
-    assert np.abs(sim.joint_state()[0] - q).max() > 1e-3
-    sim.restore_state(sid)
-    np.testing.assert_allclose(sim.joint_state()[0], q, atol=1e-12)
+    assert np.abs(sim.scene.joint_state()[0] - q).max() > 1e-3
+    sim.scene.restore_state(sid)
+    np.testing.assert_allclose(sim.scene.joint_state()[0], q, atol=1e-12)
 
 
 def test_two_simulators_never_share_a_world(arm):
     a, b = Simulator(arm), Simulator(arm)
     try:
-        assert a.client._client != b.client._client
-        a.reset(np.zeros(6), ball_position=[0.5, 0.0, 0.025])
-        b.reset(np.zeros(6), ball_position=[0.4, 0.2, 0.025])
-        a.client.resetBasePositionAndOrientation(a.ball, [0.3, 0.3, 0.5], [0, 0, 0, 1])
-        np.testing.assert_allclose(b.ball_state()[0], [0.4, 0.2, 0.025], atol=1e-9)
+        assert a.scene.client_id != b.scene.client_id
+        ball_a, ball_b = BALL.build(a), BALL.build(b)
+        a.reset(np.zeros(6))
+        b.reset(np.zeros(6))
+        a.scene.place(ball_a, [0.5, 0.0, 0.025])
+        b.scene.place(ball_b, [0.4, 0.2, 0.025])
+        a.scene.place(ball_a, [0.3, 0.3, 0.5])
+        np.testing.assert_allclose(b.scene.body_state(ball_b)[0], [0.4, 0.2, 0.025], atol=1e-9)
     finally:
         a.close()
         b.close()
-    assert not pybullet.isConnected(physicsClientId=a.client._client)
+    assert not pybullet.isConnected(physicsClientId=a.scene.client_id)
     a.close()  # twice is harmless
 
 
@@ -175,7 +184,8 @@ def test_bad_control_period_and_missing_display(arm, monkeypatch):
 
 
 def test_render_is_an_image_of_the_scene(arm, sim):
-    sim.reset(_via_path(arm)[0], ball_position=[0.5, 0.0, 0.025])
+    sim.reset(_via_path(arm)[0])
+    sim.scene.place(sim.ball, [0.5, 0.0, 0.025])
     img = sim.render(160, 120)
     assert img.shape == (120, 160, 3) and img.dtype == np.uint8
     assert img.std() > 10, "rendered image is not blank"

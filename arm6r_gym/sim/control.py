@@ -1,0 +1,363 @@
+"""The simulator: one PyBullet world (:class:`~arm6r_gym.sim.scene.Scene`) stepped under the
+arm's joint motors. It feeds planned trajectories to the motors at the servo rate, holds and
+servos them with an outer integral loop, drives the gripper, and meters the torques of every
+physics step; :attr:`Simulator.scene` holds the bodies and readings, :attr:`Simulator.camera`
+the renderer and :attr:`Simulator.debug` the GUI's items."""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from arm6r_gym.robot import Arm6R
+from arm6r_gym.sim._quiet import pybullet
+from arm6r_gym.sim.camera import Camera, DebugItems
+from arm6r_gym.sim.meter import ExecutionStats, TorqueMeter
+from arm6r_gym.sim.scene import Scene
+from arm6r_gym.trajectory import Trajectory
+
+__all__ = ["SOLVER_ITERATIONS", "Simulator"]
+
+#: Outer integral loop on the joint setpoints: gain per control period at rest (hold) and
+#: while servoing (low-level modes), and the largest bias it may build, rad.
+HOLD_INTEGRAL_GAIN = 0.8
+SERVO_INTEGRAL_GAIN = 0.2
+BIAS_LIMIT = 0.1
+#: Iterations of PyBullet's constraint solver per physics step (motors, joint stops, contacts).
+#: A firm grasp needs this many: with fewer the closed fingers sink into the ball and it slips
+#: in the hand (docs/results.md#cheaper-physics).
+SOLVER_ITERATIONS = 50
+#: Position bandwidth of the joint motors, 1/s. PyBullet's POSITION_CONTROL gain is per
+#: physics step (the motor closes ``kp`` of the position error each step), so the simulator
+#: sets ``kp = POSITION_BANDWIDTH / physics_hz`` (0.1 at 240 Hz; at most 1, the whole error
+#: in one step): another physics rate changes the integration step, not the controller.
+POSITION_BANDWIDTH = 24.0
+#: The same for the finger motors (gain 0.3 at 240 Hz).
+FINGER_BANDWIDTH = 72.0
+
+
+class Simulator:
+    """The arm's world, stepped under its motors.
+
+    arm: the :class:`Arm6R` to build (its URDF is generated); gui: open the PyBullet GUI
+    instead of DIRECT; physics_hz: physics rate (240 Hz); control_period: setpoint period
+    of the joint PD controllers, s; kp, kd: the motors' per-step position and velocity gains
+    (kp default ``POSITION_BANDWIDTH / physics_hz``); solver_iterations: PyBullet's
+    constraint-solver iterations per physics step.
+
+    The joints run PyBullet's PD position motors (``POSITION_CONTROL`` with position and
+    velocity setpoints, gains ``kp``/``kd``, torque capped at the arm's ``max_effort``).
+    :meth:`execute` feeds them a trajectory at the servo rate: a setpoint every physics step,
+    or every ``setpoint_period`` s where one asks for a coarser staircase (for comparison).
+    :meth:`servo` takes one target per control period; with ``servo_ramp`` it is fed as a
+    straight-line ramp over the period, a setpoint every physics step.
+
+    Counters for benchmarks: :attr:`time` (simulated s since the last reset) and
+    :attr:`physics_wall` (wall s spent inside PyBullet's ``stepSimulation``).
+    """
+
+    def __init__(self, arm: Arm6R, gui: bool = False, physics_hz: float = 240.0,
+                 control_period: float = 0.05, kp: float | None = None, kd: float = 1.0,
+                 solver_iterations: int = SOLVER_ITERATIONS, setpoint_period: float | None = None,
+                 servo_ramp: bool = True):
+        n_sub = control_period * physics_hz
+        if abs(n_sub - round(n_sub)) > 1e-9 or round(n_sub) < 1:
+            raise ValueError(f"control_period {control_period} s must be a whole number of "
+                             f"physics steps at {physics_hz} Hz")
+        if isinstance(solver_iterations, bool) or not isinstance(solver_iterations, (int, np.integer)) \
+                or solver_iterations < 1:
+            raise ValueError(f"solver_iterations must be a whole number >= 1, got {solver_iterations!r}")
+        n_set = 1.0 if setpoint_period is None else setpoint_period * physics_hz
+        if not math.isfinite(n_set) or abs(n_set - round(n_set)) > 1e-9 or round(n_set) < 1:
+            raise ValueError(f"setpoint_period {setpoint_period} s must be a whole number of "
+                             f"physics steps at {physics_hz} Hz")
+        self.arm = arm
+        #: constraint-solver iterations per physics step
+        self.solver_iterations = int(solver_iterations)
+        #: physics steps per trajectory setpoint in :meth:`execute` (1: the servo rate)
+        self.setpoint_substeps = int(round(n_set))
+        self.servo_ramp = servo_ramp
+        self.physics_dt = 1.0 / physics_hz
+        self.control_period = control_period
+        self.substeps = int(round(n_sub))
+        self.kp, self.kd = (min(1.0, POSITION_BANDWIDTH / physics_hz) if kp is None else kp), kd
+        self._finger_gain = min(1.0, FINGER_BANDWIDTH / physics_hz)
+        self._ramp = np.arange(1, self.substeps + 1) / self.substeps
+        self.meter = TorqueMeter()
+        #: read the motors after every physics step (peak torque, torque step, work); off
+        #: only to measure what it costs
+        self.metering = True
+        self.gui = gui
+        self._closed = False
+        #: the bodies and their readings
+        self.scene = Scene(arm, gui, self.physics_dt, self.solver_iterations)
+        self.camera = Camera(self.scene.client)
+        self.debug = DebugItems(self.scene.client)
+        fast = self.scene.fast
+        self._step, self._states_of = fast["stepSimulation"], fast["getJointStates"]
+        self._finger_control = fast["setJointMotorControl2"]
+        arm_control = fast["setJointMotorControlArray"]
+        body, joints = self.scene.arm_body, self.scene.joint_ids
+        kps, kds, forces = [self.kp] * 6, [self.kd] * 6, list(arm.max_effort)
+
+        def control(targetPositions, targetVelocities):        # noqa: N803  (PyBullet's names)
+            self._sent = targetPositions
+            arm_control(body, joints, pybullet.POSITION_CONTROL, targetPositions=targetPositions,
+                        targetVelocities=targetVelocities, positionGains=kps, velocityGains=kds, forces=forces)
+
+        #: setpoints for the six arm motors, gains and effort bound once (the stepping path's call)
+        self._control = control
+        self._sent = [0.0] * 6
+        self._finger_target = arm.gripper.max_opening / 2
+        self._finger_commanded = False
+        self._bias = np.zeros(6)
+        self._q_goal = np.zeros(6)
+        self._period_step = 0
+        self._callbacks: list[Callable[[], object]] = []
+        self.time = 0.0
+        self.physics_wall = 0.0
+
+    # ------------------------------------------------------------------ state
+    def reset(self, q: np.ndarray, opening: float | None = None) -> None:
+        """Teleport the arm to joints q (rad) and the gripper to ``opening`` (m, default fully
+        open), at rest, and hold them there."""
+        c, scene = self.scene.client, self.scene
+        q = np.asarray(q, dtype=float)
+        opening = self.arm.gripper.max_opening if opening is None else opening
+        for j, qi in zip(scene.joint_ids, q):
+            c.resetJointState(scene.arm_body, j, float(qi), 0.0)
+        for j in scene.finger_ids:
+            c.resetJointState(scene.arm_body, j, opening / 2, 0.0)
+        self._bias = np.zeros(6)
+        self.set_joint_targets(q, np.zeros(6))
+        self._finger_commanded = False                  # always re-send the finger command
+        self.set_gripper_opening(opening)
+        self.time = 0.0
+        self.meter.last = None
+        self._period_step = 0
+        scene.changed()
+
+    def recording(self):
+        """Record every physics step inside the block (see :meth:`TorqueMeter.recording`)."""
+        return self.meter.recording()
+
+    def snapshot(self) -> tuple:
+        """The physics state and the controller's (setpoints, integral bias, finger target):
+        :meth:`restore` returns to it with the motors already carrying the arm, so the first
+        step after it has no start-up torque jump."""
+        return (self.scene.save_state(), self._q_goal.copy(), self._bias.copy(), self._finger_target)
+
+    def restore(self, snap: tuple) -> None:
+        """Return to a :meth:`snapshot`: physics, setpoints, bias and gripper command; time 0."""
+        state, q_goal, bias, finger = snap
+        self.scene.restore_state(state)
+        self._bias = bias.copy()
+        self.set_joint_targets(q_goal, np.zeros(6))
+        self._finger_commanded = False
+        self.set_gripper_opening(2.0 * finger)
+        self.time = 0.0
+        self.meter.last = None
+        self._period_step = 0
+
+    @property
+    def setpoint(self) -> np.ndarray:
+        """The last joint position setpoint (6,) rad, before the integral loop's bias."""
+        return self._q_goal.copy()
+
+    @property
+    def gripper_target(self) -> float:
+        """The gap (m) the fingers are being driven to."""
+        return 2.0 * self._finger_target
+
+    @contextlib.contextmanager
+    def every_control_period(self, callback: Callable[[], object]):
+        """Call ``callback()`` at the end of every control period simulated inside the block
+        (the readings are fresh then), e.g. to grab video frames."""
+        self._callbacks.append(callback)
+        try:
+            yield
+        finally:
+            self._callbacks.remove(callback)
+
+    # ------------------------------------------------------------------ control
+    def set_joint_targets(self, q: np.ndarray, qd: np.ndarray | None = None) -> None:
+        """New PD setpoints for the six arm joints: position (rad) and velocity (rad/s).
+
+        The motors receive ``q + bias``: the bias is the outer integral loop of :meth:`hold`
+        and :meth:`servo` that removes the steady-state sag of PyBullet's position motors
+        under gravity.
+        """
+        qd = np.zeros(6) if qd is None else qd
+        self._q_goal = np.asarray(q, dtype=float).copy()
+        self._control(targetPositions=(self._q_goal + self._bias).tolist(),
+                      targetVelocities=np.asarray(qd, dtype=float).tolist())
+
+    def set_gripper_opening(self, opening: float) -> None:
+        """Drive the fingers towards a gap of ``opening`` m at the configured speed and force."""
+        g = self.arm.gripper
+        target = float(np.clip(opening, 0.0, g.max_opening)) / 2
+        if target == self._finger_target and self._finger_commanded:
+            return                                     # the motors already hold this target
+        self._finger_target = target
+        self._finger_commanded = True
+        # stop 0.5 mm short of the finger joints' hard stops, so an open gripper does not ride them
+        target = min(target, g.max_opening / 2 - 5e-4)
+        for j in self.scene.finger_ids:
+            self._finger_control(self.scene.arm_body, j, pybullet.POSITION_CONTROL, targetPosition=target,
+                                 force=g.force, maxVelocity=g.speed, positionGain=self._finger_gain,
+                                 velocityGain=1.0)
+
+    def step(self, n: int = 1) -> None:
+        """Advance the physics by n steps of 1/physics_hz s, setpoints unchanged."""
+        self._run(n)
+
+    def _run(self, n: int, q_targets=None, qd_targets=None, every: int = 1) -> np.ndarray:
+        """The one stepping path: ``n`` physics steps; before step ``k`` with ``k % every ==
+        0`` the motors get setpoint ``k // every`` of ``q_targets`` ((m, 6) rad, the bias of
+        the integral loop added) and ``qd_targets`` (m lists of 6). After every step the
+        torque meter reads the motors (unless ``metering`` is off); the readings are reduced
+        with NumPy once the run ends. Returns the measured joints (n // substeps, 6) at the
+        end of every control period of the run."""
+        step, states_of = self._step, self._states_of
+        body, joints, meter, substeps = self.scene.arm_body, self.scene.joint_ids, self.meter, self.substeps
+        if q_targets is not None:
+            control = self._control
+            q_targets = (np.asarray(q_targets, dtype=float) + self._bias).tolist()
+        measured, taus, qds = [], [], []
+        recording = meter.records is not None
+        sent = [] if recording else None
+        metering = self.metering or recording
+        callbacks, phase = self._callbacks, self._period_step
+        clock = time.perf_counter
+        stepping = 0.0
+        states = None
+        for k in range(n):
+            if q_targets is not None and k % every == 0:
+                j = k // every
+                control(targetPositions=q_targets[j], targetVelocities=qd_targets[j])
+            t0 = clock()
+            step()
+            stepping += clock() - t0
+            boundary = (k + 1) % substeps == 0
+            if metering:
+                states = states_of(body, joints)
+                _, qd, _, tau = zip(*states)
+                taus.append(tau)
+                qds.append(qd)
+                if recording:
+                    sent.append(self._sent)
+            elif boundary or k == n - 1:
+                states = states_of(body, joints)
+            if boundary:
+                measured.append([s[0] for s in states])
+            if callbacks and (phase + k + 1) % substeps == 0:
+                self.scene.changed()
+                for callback in list(callbacks):
+                    callback()
+        if taus:
+            meter.update(np.array(taus), np.array(qds), self.physics_dt,
+                         np.array(sent) if recording else None)
+        self._period_step = (phase + n) % substeps
+        self.physics_wall += stepping
+        self.time += n * self.physics_dt
+        scene = self.scene
+        scene.changed()
+        if states is not None:
+            scene._cache["joints"] = (np.array([s[0] for s in states]), np.array([s[1] for s in states]))
+        return np.array(measured).reshape(-1, 6)
+
+    def hold(self, duration: float) -> float:
+        """Hold the last position setpoint for ``duration`` s (whole control periods), with the
+        integral loop pulling the measured joints onto it; returns the simulated time."""
+        periods = max(1, int(round(duration / self.control_period)))
+        for _ in range(periods):
+            self.servo(self._q_goal, integral_gain=HOLD_INTEGRAL_GAIN, velocity=np.zeros(6), ramp=False)
+        return periods * self.control_period
+
+    def servo(self, q: np.ndarray, integral_gain: float = SERVO_INTEGRAL_GAIN,
+              velocity: np.ndarray | None = None, ramp: bool | None = None) -> float:
+        """One control period towards joint setpoint q (rad): the bias integrates the joint
+        error of the previous period, then the physics runs; returns the simulated time.
+
+        With ``ramp`` (default: the simulator's ``servo_ramp``) the setpoint moves from the
+        previous one to ``q`` in a straight line over the period, a new setpoint every
+        physics step, at the constant velocity that takes it there; without, it jumps to
+        ``q`` at the start of the period."""
+        q_meas, _ = self.scene.joint_state()
+        self._bias = np.clip(self._bias + integral_gain * (self._q_goal - q_meas), -BIAS_LIMIT, BIAS_LIMIT)
+        q = np.asarray(q, dtype=float)
+        if velocity is None:
+            velocity = (q - self._q_goal) / self.control_period
+        ramp = self.servo_ramp if ramp is None else ramp
+        n = self.substeps
+        if ramp and n > 1:
+            targets = self._q_goal + self._ramp[:, None] * (q - self._q_goal)
+            velocities = [np.asarray(velocity, dtype=float).tolist()] * n
+            self._q_goal = q.copy()
+            self._run(n, targets, velocities, every=1)
+        else:
+            self.set_joint_targets(q, velocity)
+            self._run(n)
+        return self.control_period
+
+    def execute(self, traj: Trajectory, record_torques: bool = False, settle: float = 0.0) -> ExecutionStats:
+        """Track a joint trajectory with the PD controllers, a setpoint ``(q, q̇)`` sampled from
+        the plan every ``setpoint_period`` (default: every physics step, the servo rate).
+
+        Setpoint k is the plan at the end of its span, ``t0 + (k + 1)·T_s``: the motors aim
+        where the plan will be when the next setpoint arrives (the bias of the integral loop
+        is kept from before). Tracking error is measured against the plan at the end of
+        every control period. ``settle`` then holds the final setpoint (see :meth:`hold`).
+        The fingers keep their last command. The stats' torque figures cover the trajectory
+        (not the settle); the simulator's meter keeps counting through it."""
+        every = self.setpoint_substeps
+        period = every * self.physics_dt
+        n_set = int(np.ceil(traj.duration / period - 1e-9))
+        t_set = traj.times[0] + period * np.arange(1, n_set + 1)
+        q_set, qd_set, _ = traj.at(t_set)
+        with self.meter.window() as motors, self.recording() if record_torques else contextlib.nullcontext({}) as rec:
+            measured = self._run(n_set * every, q_set, qd_set.tolist(), every=every)
+        if n_set:
+            self._q_goal = q_set[-1].copy()
+        # tracking error at the end of every control period, against the plan there
+        t_meas = traj.times[0] + self.control_period * np.arange(1, len(measured) + 1)
+        errors = measured - traj.at(t_meas)[0] if len(measured) else np.zeros((0, 6))
+        settle_time = self.hold(settle) if settle > 0 else 0.0
+        torques, qd = rec.get("torques", np.zeros((0, 6))), rec.get("qd", np.zeros((0, 6)))
+        return ExecutionStats(
+            sim_time=n_set * period + settle_time,
+            rms_tracking_error=float(np.sqrt(np.mean(errors**2))) if n_set else 0.0,
+            max_tracking_error=float(np.abs(errors).max()) if n_set else 0.0,
+            torques=torques, qd=qd, **motors)
+
+    def render(self, width: int = 480, height: int = 360, **camera) -> np.ndarray:
+        """An RGB image (height, width, 3) uint8 of the world (see :meth:`Camera.render`)."""
+        return self.camera.render(width, height, **camera)
+
+    # ------------------------------------------------------------------ life cycle
+    def close(self) -> None:
+        """Disconnect; calling it again does nothing."""
+        if not self._closed:
+            self._closed = True
+            self.scene.close()
+
+    def __reduce_ex__(self, protocol):
+        raise TypeError("a Simulator owns a live PyBullet connection and cannot be copied or pickled; "
+                        "build a new one from the same arguments")
+
+    def __deepcopy__(self, memo):
+        return self.__reduce_ex__(2)
+
+    def __enter__(self) -> Simulator:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __del__(self):
+        with contextlib.suppress(Exception):
+            self.close()

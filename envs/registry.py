@@ -1,0 +1,89 @@
+"""Every environment id, from one table: task × action mode × reward.
+
+An id is ``Arm6RBall{task}{mode}{reward}-v0``: a row of :data:`TASKS` (what the arm must do),
+one of :data:`MODES` (what an action is, with its episode length in decisions) and a suffix of
+:data:`REWARDS`. A new task is a :class:`~arm6r_gym.envs.tasks.Task` class and a row here.
+Nothing in this module imports Gymnasium until :func:`register_envs` runs, and the env's code
+loads only when an id is made (string entry points).
+
+>>> ENV_IDS[:2]
+['Arm6RBallGraspViaPoint-v0', 'Arm6RBallGraspViaPointDense-v0']
+>>> spec_of("Arm6RBallGraspEEDeltaDense-v0")
+EnvSpec(task='Grasp', mode='EEDelta', reward='dense', max_episode_steps=100)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+__all__ = ["ENTRY_POINT", "ENV_IDS", "MAX_EPISODE_STEPS", "MODES", "REWARDS", "TASKS", "EnvSpec", "TaskRow",
+           "markdown_id_table", "register_envs", "spec_of"]
+
+#: The env class every id makes.
+ENTRY_POINT = "arm6r_gym.envs.core:Arm6RTaskEnv"
+
+
+@dataclass(frozen=True)
+class TaskRow:
+    """A task of the table: its class (``module:Class``, imported at make time) and a line of
+    what it asks, for the docs."""
+
+    cls: str
+    summary: str
+
+
+#: The tasks, by the name their ids carry.
+TASKS: dict[str, TaskRow] = {
+    "Grasp": TaskRow("arm6r_gym.envs.tasks.grasp:BallGraspTask",
+                     "grasp the ball from the floor and lift it 0.10 m"),
+}
+#: The action modes and the time limit of each, in agent decisions.
+MAX_EPISODE_STEPS: dict[str, int] = {"ViaPoint": 10, "ViaSequence": 1, "EEDelta": 100, "JointDelta": 100}
+MODES: tuple[str, ...] = tuple(MAX_EPISODE_STEPS)
+#: Id suffix -> ``reward_type``.
+REWARDS: dict[str, str] = {"": "sparse", "Dense": "dense"}
+
+
+@dataclass(frozen=True)
+class EnvSpec:
+    """What an id stands for."""
+
+    task: str
+    mode: str
+    reward: str
+    max_episode_steps: int
+
+
+def _table() -> dict[str, EnvSpec]:
+    return {f"Arm6RBall{task}{mode}{suffix}-v0": EnvSpec(task, mode, reward, steps)
+            for task in TASKS for mode, steps in MAX_EPISODE_STEPS.items() for suffix, reward in REWARDS.items()}
+
+
+_SPECS = _table()
+#: Every id, task by task, mode by mode, sparse before dense.
+ENV_IDS: list[str] = list(_SPECS)
+
+
+def spec_of(env_id: str) -> EnvSpec:
+    """The table's row of ``env_id`` (KeyError if it has none)."""
+    return _SPECS[env_id]
+
+
+def register_envs() -> None:
+    """Register every id in :data:`ENV_IDS` with Gymnasium (idempotent)."""
+    from gymnasium.envs.registration import register, registry
+
+    for env_id, spec in _SPECS.items():
+        if env_id not in registry:
+            register(id=env_id, entry_point=ENTRY_POINT, max_episode_steps=spec.max_episode_steps,
+                     kwargs={"task": spec.task, "action_mode": spec.mode, "reward_type": spec.reward})
+
+
+def markdown_id_table() -> str:
+    """The id table of the README and the docs: one row per task and mode, both rewards."""
+    rows = ["| id (sparse reward; `…Dense-v0` for the dense one) | task | action | decisions per episode |",
+            "|---|---|---|---|"]
+    for task, row in TASKS.items():
+        for mode, steps in MAX_EPISODE_STEPS.items():
+            rows.append(f"| `Arm6RBall{task}{mode}-v0` | {row.summary} | {mode} | {steps} |")
+    return "\n".join(rows)

@@ -1,0 +1,113 @@
+"""Tasks: what the arm must do. A task owns its objects in the world (it builds them and
+places them at every reset), its part of the observation table, the goal, the reward and
+success (panda-gym's ``Task`` is the model). It knows the world, never the robot: what it
+needs of the hand arrives as the hand pose (:meth:`Task.observe`) or in ``info``, so the
+reward stays a function of (achieved goal, desired goal, info) that HER can recompute.
+
+A new task is a subclass and a row of :data:`arm6r_gym.envs.registry.TASKS`; the env
+(:class:`arm6r_gym.envs.core.Arm6RTaskEnv`) composes it with a robot and an action mode.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from arm6r_gym import checks
+from arm6r_gym.envs.observation import ObsField
+
+__all__ = ["REWARD_TYPES", "Task"]
+
+#: The two reward shapes every task offers.
+REWARD_TYPES = ("sparse", "dense")
+
+
+class Task:
+    """The base of every task: a goal ``goal`` (3,) reached when the achieved goal is within
+    ``distance_threshold`` m of it; the sparse reward (``−1`` until then, ``0`` after) and the
+    IK penalty are common to all, the dense reward is the task's (:meth:`dense_terms`).
+
+    Subclasses set :attr:`obs_fields` and implement :meth:`reset`, :meth:`observe`,
+    :meth:`achieved_goal` and :meth:`dense_terms`; :meth:`step_info` adds what their reward
+    needs to a step's ``info``.
+    """
+
+    #: The task's rows of the observation table, after the robot's.
+    obs_fields: tuple[ObsField, ...] = ()
+    #: Keys of ``info`` the dense reward reads (HER relabels with them).
+    info_keys: tuple[str, ...] = ()
+
+    def __init__(self, sim=None, reward_type: str = "sparse", ik_penalty: float = 0.1,
+                 distance_threshold: float = 0.03):
+        checks.choice("reward_type", reward_type, REWARD_TYPES)
+        self.sim = sim
+        self.reward_type = reward_type
+        self.ik_penalty = checks.number("ik_penalty", ik_penalty, low=0)
+        self.distance_threshold = checks.number("distance_threshold", distance_threshold, low=0, low_open=True)
+        self.goal = np.zeros(3)
+
+    # ------------------------------------------------------------------ to implement
+    def reset(self, rng: np.random.Generator) -> None:
+        """Place the task's objects for a new episode and draw its goal."""
+        raise NotImplementedError
+
+    def observe(self, hand_pose: np.ndarray) -> dict[str, np.ndarray]:
+        """A value for each of :attr:`obs_fields`, given the hand pose (4×4, m)."""
+        raise NotImplementedError
+
+    def achieved_goal(self) -> np.ndarray:
+        """(3,) what is compared with the goal (e.g. the ball's position), m."""
+        raise NotImplementedError
+
+    def dense_terms(self, d, info_field) -> np.ndarray | float:
+        """The dense reward before the IK penalty, from the goal distance ``d`` (a float or an
+        array) and ``info_field(key)``: that field of the step's info (same shape as ``d``)."""
+        raise NotImplementedError
+
+    def step_info(self, parts: dict[str, np.ndarray], info: dict) -> None:
+        """Add to ``info`` what the task reports of a step (``parts``: the observation's values
+        by field name)."""
+
+    # ------------------------------------------------------------------ common
+    def step_success(self, achieved_goal, desired_goal) -> bool:
+        """:meth:`is_success` of one transition, in plain floats (the per-step path)."""
+        return math.dist(achieved_goal, desired_goal) <= self.distance_threshold
+
+    def is_success(self, achieved_goal, desired_goal) -> np.ndarray:
+        """(...,) bool: the achieved goal within the threshold of the desired one."""
+        d = np.linalg.norm(np.asarray(achieved_goal) - np.asarray(desired_goal), axis=-1)
+        return d <= self.distance_threshold
+
+    def step_reward(self, achieved_goal, desired_goal, info: dict) -> float:
+        """:meth:`compute_reward` of one transition, in plain floats (the per-step path)."""
+        d = math.dist(achieved_goal, desired_goal)
+        if self.reward_type == "sparse":
+            reward = -1.0 if d > self.distance_threshold else 0.0
+        else:
+            reward = self.dense_terms(d, lambda key: float(info.get(key, 0.0)))
+        return reward - self.ik_penalty * float(info.get("ik_failed", 0.0))
+
+    def compute_reward(self, achieved_goal, desired_goal, info) -> np.ndarray:
+        """Reward for a batch (or one) of transitions; ``info`` a dict or an array of dicts."""
+        achieved_goal = np.asarray(achieved_goal, dtype=float)
+        d = np.linalg.norm(achieved_goal - np.asarray(desired_goal, dtype=float), axis=-1)
+        if self.reward_type == "sparse":
+            reward = -(d > self.distance_threshold).astype(np.float64)
+        else:
+            reward = self.dense_terms(d, lambda key: info_field(info, key, d.shape))
+        return reward - self.ik_penalty * info_field(info, "ik_failed", d.shape)
+
+
+def info_field(info, key: str, shape) -> np.ndarray:
+    """A numeric field of one info dict or of an array/list of them, as an array of ``shape``."""
+    if info is None:
+        return np.zeros(shape)
+    if isinstance(info, dict):
+        return np.broadcast_to(np.asarray(float(info.get(key, 0.0))), shape)
+    infos = np.asarray(info, dtype=object).ravel()
+    if infos.size != int(np.prod(shape)):
+        raise ValueError(f"info holds {infos.size} dicts for {int(np.prod(shape))} transitions "
+                         f"(goals of shape {shape})")
+    values = np.array([float(i.get(key, 0.0)) if isinstance(i, dict) else 0.0 for i in infos])
+    return values.reshape(shape)

@@ -1,0 +1,143 @@
+"""The ball-grasp task: grasp the ball from the floor and lift it. It owns the ball (builds it,
+places it in ``reset``, reads it for the observation), the goal above it, reward and success
+(panda-gym's ``tasks/pick_and_place`` is the model)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from arm6r_gym import checks
+from arm6r_gym.envs.observation import BALL_FIELDS
+from arm6r_gym.envs.tasks import Task
+
+__all__ = ["BALL", "BallGraspTask", "BallSpec", "SpawnRegion"]
+
+
+@dataclass(frozen=True)
+class BallSpec:
+    """The ball: radius (m), mass (kg), colour and its contact with the world."""
+
+    radius: float = 0.025
+    mass: float = 0.05
+    color: tuple[float, float, float, float] = (0.85, 0.1, 0.1, 1.0)
+    lateral_friction: float = 1.0
+    rolling_friction: float = 2e-3
+    spinning_friction: float = 1e-3
+    restitution: float = 0.0
+
+    def build(self, sim, position=None) -> int:
+        """Add the ball to ``sim``'s world, at rest on the floor at ``position`` (default in
+        front of the arm); returns its body id."""
+        position = (0.5, 0.0, self.radius) if position is None else position
+        return sim.scene.add_sphere(self.radius, self.mass, position, self.color,
+                                    lateral_friction=self.lateral_friction, rolling_friction=self.rolling_friction,
+                                    spinning_friction=self.spinning_friction, restitution=self.restitution)
+
+
+#: The source's ball.
+BALL = BallSpec()
+
+
+@dataclass(frozen=True)
+class SpawnRegion:
+    """An annular sector on the floor, in the base frame: radius (m) and azimuth (rad) ranges.
+
+    The default (0.45-0.55 m, ±45°) lies inside the band where the reference policy's
+    top-down pre-grasp, grasp and lift poses all have IK solutions within the joint limits
+    of the default arm (proved densely in ``tests/test_envs.py``).
+    """
+
+    r_min: float = 0.45
+    r_max: float = 0.55
+    azimuth_min: float = -np.pi / 4
+    azimuth_max: float = np.pi / 4
+
+    def sample(self, rng: np.random.Generator, z: float) -> np.ndarray:
+        """A point uniform in area over the sector, at height z (m)."""
+        r = np.sqrt(rng.uniform(self.r_min**2, self.r_max**2))
+        phi = rng.uniform(self.azimuth_min, self.azimuth_max)
+        return np.array([r * np.cos(phi), r * np.sin(phi), z])
+
+    def sample_many(self, rng: np.random.Generator, n: int, z: float) -> np.ndarray:
+        """(n, 3) points drawn as :meth:`sample` draws one."""
+        r = np.sqrt(rng.uniform(self.r_min**2, self.r_max**2, n))
+        phi = rng.uniform(self.azimuth_min, self.azimuth_max, n)
+        return np.column_stack([r * np.cos(phi), r * np.sin(phi), np.full(n, z)])
+
+    def grid(self, n_r: int, n_phi: int, z: float) -> np.ndarray:
+        """(n_r·n_phi, 3) points covering the sector, its edges included."""
+        r, phi = np.meshgrid(np.linspace(self.r_min, self.r_max, n_r),
+                             np.linspace(self.azimuth_min, self.azimuth_max, n_phi))
+        return np.stack([r.ravel() * np.cos(phi.ravel()), r.ravel() * np.sin(phi.ravel()),
+                         np.full(r.size, z)], axis=1)
+
+
+class BallGraspTask(Task):
+    """Lift the ball ``lift_height`` m above where it spawned.
+
+    Success: the ball within ``distance_threshold`` m of the goal. Rewards (vectorised
+    :meth:`compute_reward`, so HER can relabel):
+
+    * sparse: ``−1`` if ``d > threshold`` else ``0``, with ``d = ‖ball − goal‖``;
+    * dense: ``−d − hand_weight · ‖hand − ball‖ − hold_weight · (1 − held)``, ``held`` = both
+      finger pads touch the ball, which lies between them (the gap wider than its radius).
+      The hand and hold terms are read from ``info`` (``hand_ball_distance``, ``ball_held``,
+      recorded at the step), so they do not depend on the goal and HER relabels correctly.
+      Every term is ≤ 0, so ending the episode on success is never worse than staying in it;
+    * both subtract ``ik_penalty`` when ``info["ik_failed"]``.
+
+    ``sim`` None makes a task without a world (its rewards and success only).
+    """
+
+    obs_fields = BALL_FIELDS
+    info_keys = ("hand_ball_distance", "ball_held")
+
+    def __init__(self, sim=None, reward_type: str = "sparse", ik_penalty: float = 0.1,
+                 distance_threshold: float = 0.03, lift_height: float = 0.10, hand_weight: float = 0.5,
+                 hold_weight: float = 0.25, spawn: SpawnRegion | None = None, ball: BallSpec = BALL):
+        super().__init__(sim, reward_type=reward_type, ik_penalty=ik_penalty, distance_threshold=distance_threshold)
+        self.lift_height = checks.number("lift_height", lift_height, low=0, low_open=True)
+        self.hand_weight, self.hold_weight = hand_weight, hold_weight
+        self.ball_spec = ball
+        self.ball_radius = ball.radius
+        self.spawn = spawn or SpawnRegion()
+        self.ball_start = np.zeros(3)
+        #: the ball's body id (None without a world)
+        self.ball = ball.build(sim) if sim is not None else None
+
+    def reset(self, rng: np.random.Generator) -> None:
+        """Draw a ball position on the floor, place the ball there at rest and set the goal
+        above it."""
+        self.ball_start = self.spawn.sample(rng, self.ball_radius)
+        self.goal = self.ball_start + np.array([0.0, 0.0, self.lift_height])
+        if self.sim is not None:
+            self.sim.scene.place(self.ball, self.ball_start)
+
+    def ball_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """The ball's position (3,) m and velocity (3,) m/s."""
+        return self.sim.scene.body_state(self.ball)
+
+    def ball_held(self) -> bool:
+        """Both finger pads touch the ball, and it lies between them (the gap is wider than its
+        radius: closed fingertips pressing on its top touch it too, but hold nothing)."""
+        scene = self.sim.scene
+        return bool(scene.gripper_opening() > self.ball_radius and scene.fingers_touch(self.ball))
+
+    def achieved_goal(self) -> np.ndarray:
+        return self.ball_state()[0]
+
+    def observe(self, hand_pose: np.ndarray) -> dict[str, np.ndarray]:
+        ball, ball_v = self.ball_state()
+        return {"ball": ball, "ball_velocity": ball_v, "ball_from_hand": ball - hand_pose[:3, 3]}
+
+    def step_info(self, parts: dict[str, np.ndarray], info: dict) -> None:
+        info["hand_ball_distance"] = math.hypot(*parts["ball_from_hand"].tolist())
+        info["ball_held"] = self.ball_held()
+        info["ball_lift"] = float(parts["ball"][2]) - float(self.ball_start[2])
+
+    def dense_terms(self, d, info_field):
+        return (-d - self.hand_weight * info_field("hand_ball_distance")
+                - self.hold_weight * (1.0 - info_field("ball_held")))
