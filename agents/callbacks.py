@@ -1,5 +1,5 @@
 """Stable-Baselines3 callbacks and log writers of the trainer, built so that a run folder
-survives kills, full disks and resumes (see :mod:`arm6r_gym.agents.train`).
+survives kills, full disks and resumes (see :mod:`arm6r_gym.agents.run_folder`).
 
 * :class:`AtomicCheckpoint`: model and replay buffer every N steps, each written to a
   temporary name and renamed; the buffer first, so a checkpoint's model never exists

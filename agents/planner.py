@@ -28,12 +28,12 @@ _OPENING = SLICES["opening"].start
 
 
 def reference_via_points(hand, ball, n_points: int = 3) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The source's ball-grasp path from the hand to the ball (SPEC §5), as K top-down
-    via-points: via-point 1 halfway over at the higher of the two heights, via-point 2 the
-    pre-grasp ``PRE_GRASP_HEIGHT`` above the ball, then the ball (K = 3; K = 2 drops the
-    pre-grasp, K = 1 is the ball alone). Returns positions (K, 3) m, yaws (K,) rad and segment
-    durations (K,) s (1 s each). One definition for the planner policy, ``compare-planners``,
-    the demo and the GUI."""
+    """The source's ball-grasp path from the hand to the ball
+    (docs/mathematics.md#the-simulator), as K top-down via-points: via-point 1 halfway over
+    at the higher of the two heights, via-point 2 the pre-grasp ``PRE_GRASP_HEIGHT`` above
+    the ball, then the ball (K = 3; K = 2 drops the pre-grasp, K = 1 is the ball alone).
+    Returns positions (K, 3) m, yaws (K,) rad and segment durations (K,) s (1 s each). One
+    definition for the planner policy, ``compare-planners``, the demo and the GUI."""
     hand, ball = np.asarray(hand, dtype=float), np.asarray(ball, dtype=float)
     pre = ball + np.array([0.0, 0.0, PRE_GRASP_HEIGHT])
     if n_points == 1:

@@ -38,7 +38,8 @@ from pathlib import Path
 
 import numpy as np
 
-from arm6r_gym.agents.train import ALGOS, check_env_id
+from arm6r_gym.agents.hyperparams import ALGOS
+from arm6r_gym.envs.make import check_env_id
 from arm6r_gym.files import atomic_write_text
 from arm6r_gym.yamlfile import load_yaml, short
 

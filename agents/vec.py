@@ -5,6 +5,9 @@ on the pipe, and a later ``close()`` waits forever for the workers that are stil
 Here each worker writes its traceback to a file before it dies; the parent turns the broken
 pipe into a ``RuntimeError`` carrying that traceback's last line, and ``close()`` waits a
 bounded time before it terminates what is left.
+
+:func:`build_vec_env` makes the trainer's vectorised envs: this class for ``vec_env:
+subproc`` with more than one env (spawned workers), else SB3's ``DummyVecEnv``.
 """
 
 from __future__ import annotations
@@ -17,7 +20,7 @@ from pathlib import Path
 
 from stable_baselines3.common.vec_env import SubprocVecEnv
 
-__all__ = ["ReportingSubprocVecEnv"]
+__all__ = ["ReportingSubprocVecEnv", "build_vec_env"]
 
 _BROKEN = (EOFError, BrokenPipeError, ConnectionResetError)
 
@@ -113,3 +116,17 @@ class ReportingSubprocVecEnv(SubprocVecEnv):
             remote.close()
         self.closed, self.waiting = True, False
         self._errors.cleanup()
+
+
+def build_vec_env(env_id: str, n_envs: int, vec_env: str, seed: int, env_kwargs: dict):
+    """``n_envs`` copies of ``env_id`` (made with ``env_kwargs``, seeded from ``seed``) in
+    worker processes when ``vec_env`` is ``"subproc"`` and ``n_envs > 1``, else in this one."""
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from arm6r_gym.envs.make import make_env
+
+    cls = ReportingSubprocVecEnv if vec_env == "subproc" and n_envs > 1 else DummyVecEnv
+    kwargs = {"start_method": "spawn"} if cls is ReportingSubprocVecEnv else None
+    return make_vec_env(make_env, n_envs=n_envs, seed=seed, vec_env_cls=cls, vec_env_kwargs=kwargs,
+                        env_kwargs={"env_id": env_id, **env_kwargs})

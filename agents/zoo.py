@@ -20,7 +20,7 @@ from pathlib import Path
 
 import yaml
 
-from arm6r_gym.agents.train import ALGOS, load_hyperparams
+from arm6r_gym.agents.hyperparams import ALGOS, load_hyperparams
 from arm6r_gym.envs import ENV_IDS
 
 __all__ = ["ZOO_DIR", "render", "to_zoo"]

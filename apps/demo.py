@@ -21,7 +21,7 @@ def make_demo(out: str | Path, interpolation: str = "quintic", seed: int = 0, wi
     from PIL import Image, ImageDraw
 
     from arm6r_gym.agents import PlannerPolicy
-    from arm6r_gym.agents.train import make_env
+    from arm6r_gym.envs.make import make_env
 
     out = Path(out)
     if out.suffix.lower() not in (".gif", ".mp4"):

@@ -229,7 +229,7 @@ def compare_planners(n: int = 100, seed: int = 0, setpoint_periods=(None, 0.05),
     method the mean and sd of the metrics, and cubic / quintic ratios."""
     from tqdm.auto import tqdm
 
-    from arm6r_gym.agents.train import make_env
+    from arm6r_gym.envs.make import make_env
     from arm6r_gym.sim import Simulator
 
     arm = Arm6R.default()

@@ -10,7 +10,9 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 import arm6r_gym  # noqa: F401
 from arm6r_gym.agents import PlannerPolicy
 from arm6r_gym.agents.evaluate import evaluate, wilson_interval
-from arm6r_gym.agents.train import TrainArgs, check_env_id, load_hyperparams, parse_overrides, train
+from arm6r_gym.agents.hyperparams import load_hyperparams, parse_overrides
+from arm6r_gym.agents.train import TrainArgs, train
+from arm6r_gym.envs.make import check_env_id
 
 MODES = ["ViaPoint", "ViaSequence", "EEDelta", "JointDelta"]
 
@@ -180,9 +182,10 @@ def test_the_published_models_grasp(path, env_id):
 def test_demonstrations_fill_the_her_buffer_with_the_planners_successes(n_envs):
     from stable_baselines3 import SAC, HerReplayBuffer
 
-    from arm6r_gym.agents.train import _make_vec_env, add_demonstrations
+    from arm6r_gym.agents.demos import add_demonstrations
+    from arm6r_gym.agents.vec import build_vec_env
 
-    env = _make_vec_env("Arm6RBallGraspViaPoint-v0", n_envs, "dummy", 0, {})
+    env = build_vec_env("Arm6RBallGraspViaPoint-v0", n_envs, "dummy", 0, {})
     model = SAC("MultiInputPolicy", env, buffer_size=1000, learning_starts=0, seed=0,
                 replay_buffer_class=HerReplayBuffer,
                 replay_buffer_kwargs={"n_sampled_goal": 4, "goal_selection_strategy": "future"},

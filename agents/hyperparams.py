@@ -1,0 +1,149 @@
+"""Hyperparameters of the trainer: one YAML per algorithm, ``configs/train/<algo>.yml``, keyed
+by env id; ``--hp key=value`` overrides; the checks that run before a run folder is touched.
+
+An entry's keys are either keywords of the algorithm's constructor (``learning_rate``,
+``buffer_size``, ...) or keys the trainer reads itself (:data:`TRAINER_KEYS`: step budget,
+vectorisation, HER, env kwargs, evaluation, planner demonstrations).
+"""
+
+from __future__ import annotations
+
+import difflib
+from importlib import resources
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+import yaml
+
+from arm6r_gym.checks import choice, integer
+from arm6r_gym.yamlfile import load_yaml, short
+
+if TYPE_CHECKING:
+    from arm6r_gym.agents.train import TrainArgs
+
+__all__ = ["ALGOS", "TRAINER_KEYS", "algo_class", "algo_kwargs", "check_hyperparams", "load_hyperparams",
+           "parse_overrides", "resolve_hyperparams"]
+
+ALGOS = ("ppo", "sac", "td3", "tqc")
+#: Keys of a hyperparameter entry that the trainer reads; the others go to the algorithm.
+TRAINER_KEYS = {"n_timesteps", "n_envs", "vec_env", "her", "env_kwargs", "eval_freq",
+                "eval_episodes", "max_minutes", "env_id", "algo", "demos"}
+
+
+def algo_class(algo: str):
+    """The Stable-Baselines3 (or sb3-contrib, for tqc) class of ``algo``."""
+    import stable_baselines3 as sb3
+
+    if algo == "tqc":
+        try:
+            from sb3_contrib import TQC
+        except ImportError:
+            raise ImportError("TQC needs the optional extra: pip install 'arm6r-gym[contrib]'") from None
+        return TQC
+    choice("algorithm", algo, ALGOS)
+    return {"ppo": sb3.PPO, "sac": sb3.SAC, "td3": sb3.TD3}[algo]
+
+
+def load_hyperparams(algo: str, env_id: str, path: str | Path | None = None) -> dict:
+    """The YAML entry for ``env_id`` in ``configs/train/<algo>.yml`` (or ``path``)."""
+    if path is None:
+        path = Path(str(resources.files("arm6r_gym.configs") / "train" / f"{algo}.yml"))
+    data = load_yaml(path, "hyperparameter file", allow_aliases=True)
+    if not isinstance(data, dict):
+        raise ValueError(f"{path}: expected a mapping of env ids to hyperparameters")
+    if env_id not in data:
+        raise ValueError(f"{path}: no entry for {env_id!r} (has: {', '.join(k for k in data if 'v0' in k)})")
+    if not isinstance(data[env_id], dict):
+        raise ValueError(f"{path}: entry {env_id!r}: expected a mapping, got {short(data[env_id])}")
+    return dict(data[env_id])
+
+
+def check_hyperparams(cls, hp: dict, source: str, env_id: str) -> None:
+    """Every key of ``hp`` is a keyword of the algorithm ``cls`` or one the trainer reads;
+    else ValueError naming the source, the env id and the key (with the nearest known one)."""
+    import inspect
+
+    known = set(inspect.signature(cls.__init__).parameters) - {"self", "env", "_init_setup_model"}
+    known |= TRAINER_KEYS | {"policy", "action_noise"}
+    for key in hp:
+        if key not in known:
+            near = difflib.get_close_matches(str(key), sorted(known), n=1)
+            hint = f"; did you mean {near[0]!r}?" if near else ""
+            raise ValueError(f"{source}: {env_id}: unknown hyperparameter {short(key)} for "
+                             f"{cls.__name__}{hint}")
+
+
+def parse_overrides(pairs: list[str]) -> dict:
+    """``["key=value", ...]`` with YAML-typed values (``learning_rate=3e-4``, ``her=null``)."""
+    out = {}
+    for pair in pairs:
+        if "=" not in pair:
+            raise ValueError(f"--hp expects key=value, got {pair!r}")
+        key, value = pair.split("=", 1)
+        try:
+            parsed = yaml.safe_load(value)
+        except yaml.YAMLError as err:
+            raise ValueError(f"--hp {short(pair)}: not a YAML value ({' '.join(str(err).split())[:120]})") from None
+        if isinstance(parsed, str):                   # YAML 1.1 reads "3e-4" as a string
+            try:
+                parsed = float(parsed)
+            except ValueError:
+                pass
+        out[key.strip()] = parsed
+    return out
+
+
+def resolve_hyperparams(args: TrainArgs, cls, run: Path) -> dict:
+    """The run's hyperparameters, checked, before anything is written: from the YAML (plus
+    ``--hp``) for a new run, from the run folder ``run``'s own config.yml for a resume."""
+    if args.resume:
+        if args.hp:
+            raise ValueError("--resume continues the run's own config.yml; --hp cannot change it")
+        source = str(run / "config.yml")
+        hp = load_yaml(source, "run config", allow_aliases=False)
+        if not isinstance(hp, dict):
+            raise ValueError(f"{source}: expected a mapping")
+        for key, want in (("env_id", args.env), ("algo", args.algo)):
+            if hp.get(key) != want:
+                raise ValueError(f"{source}: the run was made with {key} {hp.get(key)!r}, not {want!r}")
+        hp = {k: v for k, v in hp.items() if k not in ("env_id", "algo")}
+    else:
+        source = args.config or f"configs/train/{args.algo}.yml"
+        hp = load_hyperparams(args.algo, args.env, args.config)
+        check_hyperparams(cls, hp, source, args.env)
+        overrides = parse_overrides(args.hp)
+        check_hyperparams(cls, overrides, "--hp", args.env)
+        hp.update(overrides)
+        if args.n_envs is not None:
+            hp["n_envs"] = args.n_envs
+    if args.timesteps is not None:
+        hp["n_timesteps"] = args.timesteps
+    if args.max_minutes is not None:
+        hp["max_minutes"] = args.max_minutes
+    integer(f"{source}: n_timesteps", hp.get("n_timesteps"), 1)
+    if not isinstance(hp.get("env_kwargs", {}), dict):
+        raise ValueError(f"{source}: env_kwargs must be a mapping, got {short(hp.get('env_kwargs'))}")
+    demos = integer(f"{source}: demos", hp.get("demos", 0), 0, 10_000)
+    if demos and args.algo == "ppo":
+        raise ValueError(f"{source}: demos fill a replay buffer: they need sac, td3 or tqc, not ppo")
+    return hp
+
+
+def algo_kwargs(hp: dict, env, algo: str) -> dict:
+    """The algorithm's constructor keywords from ``hp``: the trainer's own keys dropped,
+    ``action_noise: {sigma: s}`` as Gaussian noise, ``her`` as SB3's HER replay buffer."""
+    from stable_baselines3 import HerReplayBuffer
+    from stable_baselines3.common.noise import NormalActionNoise
+
+    kwargs = {k: v for k, v in hp.items() if k not in TRAINER_KEYS}
+    noise = kwargs.pop("action_noise", None)
+    if noise:
+        n = env.action_space.shape[0]
+        kwargs["action_noise"] = NormalActionNoise(np.zeros(n), noise.get("sigma", 0.1) * np.ones(n))
+    if hp.get("her"):
+        if algo == "ppo":
+            raise ValueError("HER needs an off-policy algorithm (sac, td3, tqc), not ppo")
+        kwargs["replay_buffer_class"] = HerReplayBuffer
+        kwargs["replay_buffer_kwargs"] = dict(hp["her"])
+    return kwargs
