@@ -1,4 +1,5 @@
-"""The 6R arm model (SPEC §1): DH table, joint limits, scale and gripper, from a YAML file.
+"""The 6R arm model: DH table, joint limits, scale and gripper, from a YAML file
+(docs/mathematics.md#the-arm-and-its-dh-model).
 
 The DH *structure* is fixed (the closed-form IK depends on it); lengths, limits, scale and
 the simulator's dimensions are data. ``Arm6R.default()`` is the source's arm at 0.05 m per
@@ -15,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from arm6r_gym import checks
 from arm6r_gym import kinematics as kin
 from arm6r_gym.kinematics import UnreachablePose
 from arm6r_gym.yamlfile import load_yaml, short
@@ -42,7 +44,7 @@ class GripperSpec:
 
 @dataclass(frozen=True, eq=False)
 class Arm6R:
-    """A 6R arm of the SPEC §1 structure.
+    """A 6R arm of the source's structure (docs/mathematics.md#the-arm-and-its-dh-model).
 
     lengths: (L1, L2, L3, L4, L5) in metres (already scaled); limits: (6, 2) rad;
     max_velocity (rad/s), max_effort (N·m): per joint, for the simulator's motors.
@@ -61,7 +63,8 @@ class Arm6R:
     # ---------------------------------------------------------------- construction
     @classmethod
     def default(cls) -> Arm6R:
-        """The source's arm (SPEC §1): L = 8.2, 7, 5, 3, 2 units at 0.05 m per unit."""
+        """The source's arm: L = 8.2, 7, 5, 3, 2 units at 0.05 m per unit
+        (docs/mathematics.md#the-arm-and-its-dh-model)."""
         return cls.from_yaml(default_config_path())
 
     @classmethod
@@ -87,15 +90,17 @@ class Arm6R:
         return L2 + L3 + L4 + L5
 
     def fk(self, q) -> np.ndarray:
-        """Hand pose (SPEC §2). q: (..., 6) rad -> (..., 4, 4), m."""
+        """Hand pose (docs/mathematics.md#forward-kinematics). q: (..., 6) rad -> (..., 4, 4), m."""
         return kin.fk(q, self.lengths)
 
     def link_frames(self, q) -> np.ndarray:
-        """Base frame and each joint frame (SPEC §2). q: (..., 6) rad -> (..., 7, 4, 4)."""
+        """Base frame and each joint frame (docs/mathematics.md#forward-kinematics).
+        q: (..., 6) rad -> (..., 7, 4, 4)."""
         return kin.link_frames(q, self.lengths)
 
     def pose(self, x, y, z, roll, pitch, yaw) -> np.ndarray:
-        """4×4 pose from x, y, z (m) and roll, pitch, yaw (rad), SPEC §1 convention."""
+        """4×4 pose from x, y, z (m) and roll, pitch, yaw (rad), the RPY convention of
+        docs/mathematics.md#the-arm-and-its-dh-model."""
         return kin.pose_from_xyzrpy(x, y, z, roll, pitch, yaw)
 
     @staticmethod
@@ -104,7 +109,7 @@ class Arm6R:
         return kin.xyzrpy_from_pose(T)
 
     def ik(self, T, q_ref=None, return_branches: bool = False):
-        """Every joint solution of a pose within limits (SPEC §3).
+        """Every joint solution of a pose within limits (docs/mathematics.md#inverse-kinematics).
 
         T: (4, 4), m. Returns Q (k, 6) rad, k <= 8 (k = 0 when unreachable); with
         ``return_branches`` also the (k,) branch indices (:data:`kinematics.BRANCH_NAMES`).
@@ -119,7 +124,8 @@ class Arm6R:
         return res.q, res.valid
 
     def ik_closest(self, T, q_ref, return_branch: bool = False):
-        """The solution with the least squared joint change from ``q_ref`` (SPEC §3).
+        """The solution with the least squared joint change from ``q_ref``
+        (docs/mathematics.md#the-least-joint-change-rule).
 
         T: (4, 4), m; q_ref: (6,) rad. Returns q (6,) rad (and its branch index with
         ``return_branch``). Raises :class:`UnreachablePose` with the reason when there is
@@ -157,11 +163,14 @@ def _fail(source: str, key: str, reason: str):
 
 
 def _number(source, key, value, positive=True) -> float:
+    """A YAML number (type and finiteness by :func:`arm6r_gym.checks.number`), the error naming
+    the file and the key."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         _fail(source, key, f"expected a number, got {type(value).__name__} {short(value)}")
-    value = float(value)
-    if not np.isfinite(value):
-        _fail(source, key, f"must be finite, got {value}")
+    try:
+        value = checks.number(key, value)
+    except ValueError as err:
+        _fail(source, key, str(err).removeprefix(f"{key} "))
     if positive and value <= 0:
         _fail(source, key, f"must be positive, got {value}")
     return value

@@ -1,4 +1,5 @@
-"""Joint-space trajectories through via-points with cubic or quintic polynomials (SPEC §4).
+"""Joint-space trajectories through via-points with cubic or quintic polynomials
+(docs/mathematics.md#joint-trajectories).
 
 Every joint is planned independently and all joints share the via-point times. A segment
 ``j`` runs from ``times[j]`` to ``times[j+1]`` (duration ``T_j``) in local time
@@ -9,9 +10,9 @@ Every joint is planned independently and all joints share the via-point times. A
 
 Boundary values at the via-points (``via_rule``):
 
-* ``"source"`` (SPEC §4, the study's heuristic): start and goal at rest (zero velocity and
-  acceleration); at an intermediate via-point ``i`` the velocity is the mean of the average
-  velocities of the two segments meeting there,
+* ``"source"`` (the study's heuristic, docs/mathematics.md#the-via-point-velocity-rule): start
+  and goal at rest (zero velocity and acceleration); at an intermediate via-point ``i`` the
+  velocity is the mean of the average velocities of the two segments meeting there,
   ``v_i = ((q_i − q_{i−1}) / T_{i−1} + (q_{i+1} − q_i) / T_i) / 2``, and the acceleration is
   the mean of those segments' average accelerations, ``ā_j = (v_{j+1} − v_j) / T_j``,
   ``a_i = (ā_{i−1} + ā_i) / 2``;
@@ -92,7 +93,7 @@ def _quintic(q0, q1, v0, v1, a0, a1, T):
 
 
 def via_point_boundary_values(q_via: np.ndarray, times: np.ndarray, via_rule: str = "source"):
-    """Velocities and accelerations at every via-point (SPEC §4).
+    """Velocities and accelerations at every via-point (docs/mathematics.md#the-via-point-velocity-rule).
 
     q_via: (K, n) positions; times: (K,) s. Returns (v, a), each (K, n).
     """
@@ -251,7 +252,7 @@ def _evaluate(times, coeffs, t, side="right", inside=False):
 
 def plan(q_via, times, method: str = "quintic", dt: float = 0.05,
          via_rule: str = "source") -> Trajectory:
-    """Plan a joint trajectory through via-points (SPEC §4).
+    """Plan a joint trajectory through via-points (docs/mathematics.md#joint-trajectories).
 
     q_via: (K, n) joint positions (rad), K >= 2 (a (K,) array is one joint); times: (K,)
     strictly increasing arrival times, s; method: "cubic", "quintic" or "spline"; dt: sampling period,

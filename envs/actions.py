@@ -201,7 +201,7 @@ arm does not move (`clipped` is then the whole distance asked)."""
 
 class ViaSequence(ActionMode):
     """The source's ball-grasp path in one decision: K via-points with their times, planned
-    through all points at once (SPEC §4 via-point rule), then close, lift, done."""
+    through all points at once (the source's via-point rule, docs/mathematics.md#the-via-point-velocity-rule), then close, lift, done."""
 
     name = "ViaSequence"
     #: each segment duration's encoding

@@ -34,7 +34,8 @@ EMPTY_GAP = 0.25
 
 def top_down_pose(position, yaw: float) -> np.ndarray:
     """Hand at ``position`` (m) pointing down, turned ``yaw`` rad about the vertical:
-    ``Rot_z(yaw) · Rot_x(π)`` (roll = π, pitch = 0 in SPEC §1's RPY), written out."""
+    ``Rot_z(yaw) · Rot_x(π)`` (roll = π, pitch = 0 in the RPY of
+    docs/mathematics.md#the-arm-and-its-dh-model), written out."""
     c, s = math.cos(yaw), math.sin(yaw)
     return np.array([[c, s, 0.0, position[0]], [s, -c, 0.0, position[1]],
                      [0.0, 0.0, -1.0, position[2]], [0.0, 0.0, 0.0, 1.0]])
@@ -47,8 +48,9 @@ def home_joints(arm: Arm6R) -> np.ndarray:
 
 
 def chain_ik(arm: Arm6R, poses, q_start) -> tuple[np.ndarray, tuple[int, ...]]:
-    """Closed-form IK chained point by point (SPEC §3): each pose's reference is the previous
-    pose's chosen solution. Returns (Q (len, 6) rad, branches) or raises UnreachablePose."""
+    """Closed-form IK chained point by point (docs/mathematics.md#the-least-joint-change-rule):
+    each pose's reference is the previous pose's chosen solution. Returns (Q (len, 6) rad,
+    branches) or raises UnreachablePose."""
     Q, branches = [], []
     q_ref = np.asarray(q_start, dtype=float)
     for T in poses:

@@ -10,9 +10,9 @@ import pytest
 import arm6r_gym  # noqa: F401
 from arm6r_gym import UnreachablePose
 from arm6r_gym.agents import PlannerPolicy
+from arm6r_gym.apps.experiments import scenario_from_seed, torque_metrics
 from arm6r_gym.envs import observation
 from arm6r_gym.envs.robot import Motion
-from arm6r_gym.apps.experiments import scenario_from_seed, torque_metrics
 from arm6r_gym.trajectory import plan
 
 #: Setpoints track the plan within this RMS joint error (rad) at the servo rate.

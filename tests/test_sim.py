@@ -6,9 +6,9 @@ import numpy as np
 import pybullet
 import pytest
 
+from arm6r_gym.envs.tasks.grasp import BALL
 from arm6r_gym.kinematics import dh_transforms
 from arm6r_gym.sim import Simulator, build_urdf
-from arm6r_gym.envs.tasks.grasp import BALL
 from arm6r_gym.sim.urdf import JOINT_STOP_MARGIN
 from arm6r_gym.trajectory import plan
 from tests.conftest import random_joints

@@ -1,4 +1,5 @@
-"""Trajectory planning against the closed forms and the continuity claims of SPEC §4."""
+"""Trajectory planning against the closed forms and the continuity claims of the source
+(docs/mathematics.md#joint-trajectories)."""
 
 import numpy as np
 import pytest
@@ -44,7 +45,7 @@ def test_sampling_period_is_fifty_milliseconds(q_via):
 def test_source_rule_values_at_via_points(q_via, method):
     traj = plan(q_via, TIMES, method=method)
     v, a = via_point_boundary_values(q_via, TIMES, "source")
-    # written out for via-point 1 by hand (SPEC §4)
+    # written out for via-point 1 by hand (docs/mathematics.md#the-via-point-velocity-rule)
     v1 = 0.5 * ((q_via[1] - q_via[0]) / 1.0 + (q_via[2] - q_via[1]) / 1.0)
     v2 = 0.5 * ((q_via[2] - q_via[1]) / 1.0 + (q_via[3] - q_via[2]) / 1.0)
     np.testing.assert_allclose(v[1], v1)

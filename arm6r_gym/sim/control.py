@@ -13,6 +13,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from arm6r_gym import checks
 from arm6r_gym.robot import Arm6R
 from arm6r_gym.sim._quiet import pybullet
 from arm6r_gym.sim.camera import Camera, DebugItems
@@ -68,9 +69,7 @@ class Simulator:
         if abs(n_sub - round(n_sub)) > 1e-9 or round(n_sub) < 1:
             raise ValueError(f"control_period {control_period} s must be a whole number of "
                              f"physics steps at {physics_hz} Hz")
-        if isinstance(solver_iterations, bool) or not isinstance(solver_iterations, (int, np.integer)) \
-                or solver_iterations < 1:
-            raise ValueError(f"solver_iterations must be a whole number >= 1, got {solver_iterations!r}")
+        checks.integer("solver_iterations", solver_iterations, low=1)
         n_set = 1.0 if setpoint_period is None else setpoint_period * physics_hz
         if not math.isfinite(n_set) or abs(n_set - round(n_set)) > 1e-9 or round(n_set) < 1:
             raise ValueError(f"setpoint_period {setpoint_period} s must be a whole number of "
@@ -264,10 +263,7 @@ class Simulator:
         self._period_step = (phase + n) % substeps
         self.physics_wall += stepping
         self.time += n * self.physics_dt
-        scene = self.scene
-        scene.changed()
-        if states is not None:
-            scene._cache["joints"] = (np.array([s[0] for s in states]), np.array([s[1] for s in states]))
+        self.scene.changed(joint_states=states)
         return np.array(measured).reshape(-1, 6)
 
     def hold(self, duration: float) -> float:
@@ -361,3 +357,41 @@ class Simulator:
     def __del__(self):
         with contextlib.suppress(Exception):
             self.close()
+
+    # ------------------------------------------------------------------ benchmarks
+    def time_primitives(self, physics_steps: int = 0, repeat: int = 0, min_time: float = 0.2) -> dict[str, float]:
+        """Wall seconds of the stepping path's primitives, each alone, for the benchmarks.
+
+        ``stepping``: ``physics_steps`` physics steps in a row (PyBullet's stepSimulation and
+        nothing else: no setpoints, no readings; the world advances), measured when
+        ``physics_steps`` > 0. ``control`` and ``read``, measured when ``repeat`` > 0: the
+        median of at least ``repeat`` calls (and ``min_time`` s of them, after one warm-up
+        call) of one setpoint to the six arm motors (the present setpoint again, so the
+        motors' targets do not change) and of one read of their joint states, as the
+        stepping path makes them once per physics step."""
+        clock = time.perf_counter
+        out: dict[str, float] = {}
+        if physics_steps > 0:
+            step = self._step
+            t0 = clock()
+            for _ in range(int(physics_steps)):
+                step()
+            out["stepping"] = clock() - t0
+            self.scene.changed()
+        if repeat > 0:
+            targets, zero = (self._q_goal + self._bias).tolist(), [0.0] * 6
+            body, joints, states_of = self.scene.arm_body, self.scene.joint_ids, self._states_of
+            calls = {"control": lambda: self._control(targetPositions=targets, targetVelocities=zero),
+                     "read": lambda: states_of(body, joints)}
+            for key, fn in calls.items():
+                fn()
+                samples = []
+                start = clock()
+                while len(samples) < repeat or clock() - start < min_time:
+                    t0 = clock()
+                    fn()
+                    samples.append(clock() - t0)
+                    if len(samples) > 100 * repeat:
+                        break
+                out[key] = float(np.median(samples))
+        return out

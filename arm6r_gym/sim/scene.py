@@ -30,6 +30,11 @@ class _QuietClient(BulletClient):
         if self._client < 0:
             raise RuntimeError("PyBullet could not connect")
 
+    @property
+    def id(self) -> int:
+        """PyBullet's id of this connection."""
+        return self._client
+
 
 #: The PyBullet calls of the stepping loop and the readings, bound once to a client's id:
 #: BulletClient's ``__getattr__`` builds a partial on every call, which costs more than the
@@ -51,7 +56,7 @@ class Scene:
         self.arm = arm
         self.gui = gui
         self.client = _QuietClient(pybullet.GUI if gui else pybullet.DIRECT)
-        self.fast = {name: functools.partial(getattr(pybullet, name), physicsClientId=self.client._client)
+        self.fast = {name: functools.partial(getattr(pybullet, name), physicsClientId=self.client.id)
                      for name in _HOT_CALLS}
         self._cache: dict = {}
         c = self.client
@@ -64,7 +69,7 @@ class Scene:
     @property
     def client_id(self) -> int:
         """PyBullet's id of this world's connection."""
-        return self.client._client
+        return self.client.id
 
     def _build(self) -> None:
         c = self.client
@@ -104,11 +109,12 @@ class Scene:
     # ------------------------------------------------------------------ bodies
     def add_sphere(self, radius: float, mass: float, position, color=(0.85, 0.1, 0.1, 1.0), *,
                    lateral_friction: float = 1.0, rolling_friction: float = 0.0,
-                   spinning_friction: float = 0.0, restitution: float = 0.0) -> int:
-        """A sphere of ``radius`` m and ``mass`` kg at ``position`` (m); returns its body id."""
+                   spinning_friction: float = 0.0, restitution: float = 0.0, collision: bool = True) -> int:
+        """A sphere of ``radius`` m and ``mass`` kg (0: fixed) at ``position`` (m); without
+        ``collision`` it is only seen (a marker); returns its body id."""
         c = self.client
         with self.no_rendering():
-            col = c.createCollisionShape(pybullet.GEOM_SPHERE, radius=radius)
+            col = c.createCollisionShape(pybullet.GEOM_SPHERE, radius=radius) if collision else -1
             vis = c.createVisualShape(pybullet.GEOM_SPHERE, radius=radius, rgbaColor=list(color))
             body = c.createMultiBody(mass, col, vis, basePosition=list(map(float, position)))
             c.changeDynamics(body, -1, lateralFriction=lateral_friction, rollingFriction=rolling_friction,
@@ -205,9 +211,12 @@ class Scene:
         return np.asarray(sol[:6])
 
     # ------------------------------------------------------------------ state
-    def changed(self) -> None:
-        """The physics changed: forget the cached readings."""
+    def changed(self, joint_states=None) -> None:
+        """The physics changed: forget the cached readings (but keep ``joint_states``, the arm
+        joints' ``getJointStates`` just read after the change, if given)."""
         self._cache.clear()
+        if joint_states is not None:
+            self._cache["joints"] = (np.array([s[0] for s in joint_states]), np.array([s[1] for s in joint_states]))
 
     def save_state(self) -> int:
         """Snapshot of the whole world (PyBullet ``saveState``); returns its id."""

@@ -1,9 +1,9 @@
-# The source's 6R arm (SPEC §1). Link lengths are in the source's drawing units and
+# The source's 6R arm (docs/mathematics.md#the-arm-and-its-dh-model). Link lengths are in the source's drawing units and
 # become metres through `scale`; every other length in this file is in metres.
 # Any arm of the same DH structure loads from a file like this one (Arm6R.from_yaml).
 name: arm6r-source
 scale: 0.05                 # metres per source unit: 0.41, 0.35, 0.25, 0.15, 0.10 m
-lengths:                    # source units (SPEC §1 table)
+lengths:                    # source units (the source's table)
   L1: 8.2                   # base to shoulder, along z0
   L2: 7.0                   # upper arm
   L3: 5.0                   # forearm
