@@ -5,6 +5,8 @@ buffer from the first update."""
 
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 
 __all__ = ["add_demonstrations"]
@@ -12,19 +14,30 @@ __all__ = ["add_demonstrations"]
 
 def add_demonstrations(model, env, episodes: int) -> int:
     """Run the planner policy for ``episodes`` whole episodes in the training VecEnv and store
-    its transitions in the model's replay buffer (HER relabels them like any others), as the
-    agent's own would be stored; they do not count as the agent's timesteps. Returns the
-    number of transitions added."""
+    its transitions in the model's replay buffer (HER relabels them like any others) through
+    the buffer's public ``add``, as SB3 stores the agent's own (the next observation of a
+    finished episode is its terminal one); they do not count as the agent's timesteps and
+    ``learn`` resets the env after them. Returns the number of transitions added."""
     from arm6r_gym.agents.planner import PlannerPolicy
 
     planner = PlannerPolicy(env)
-    model._last_obs = env.reset()
+    obs = env.reset()
     done_episodes, added = 0, 0
     while done_episodes < episodes:
-        actions, _ = planner.predict(model._last_obs)
+        actions, _ = planner.predict(obs)
         new_obs, rewards, dones, infos = env.step(actions)
-        model._store_transition(model.replay_buffer, model.policy.scale_action(actions), new_obs, rewards,
-                                dones, infos)
+        # a VecEnv resets a finished env at once: the episode's true last observation is in its info
+        next_obs = copy.deepcopy(new_obs)
+        for i, done in enumerate(dones):
+            last = infos[i].get("terminal_observation") if done else None
+            if last is not None:
+                if isinstance(next_obs, dict):
+                    for key in next_obs:
+                        next_obs[key][i] = last[key]
+                else:
+                    next_obs[i] = last
+        model.replay_buffer.add(obs, next_obs, model.policy.scale_action(actions), rewards, dones, infos)
+        obs = new_obs
         added += len(actions)
         done_episodes += int(np.sum(dones))
     # learn() resets the env: a demo episode another env of the vector had not finished is
