@@ -1,8 +1,11 @@
-"""The repository keeps its promises: the README's test command is what CI runs."""
+"""The repository keeps its promises: the README's test command is what CI runs, the README
+stays a short start page, and the results the documentation shows are what the scripts wrote."""
 
+import re
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+RESULTS_PAGE = ROOT / "docs" / "results.md"
 
 
 def _readme_commands():
@@ -11,36 +14,113 @@ def _readme_commands():
     return [line for line in block.splitlines() if line and not line.startswith("#")]
 
 
+def _includes(page: Path) -> list[Path]:
+    """The files a docs page pulls in with MyST's ``{include}``."""
+    return [(page.parent / t).resolve() for t in re.findall(r"^```\{include\}\s+(\S+)", page.read_text(), flags=re.M)]
+
+
 def test_readme_opens_with_two_commands_and_ci_runs_the_test_one():
     main, tests = _readme_commands()
-    assert "pip install -e ." in main and "arm6r eval" in main
+    # the main job evaluates the published SB3 models, so it installs the train extra
+    assert re.search(r'pip install -e "\.\[[\w,]*\btrain\b[\w,]*\]"', main), main
+    assert "arm6r eval" in main and "models/sac_viapoint_dense.zip" in main and "models/sac_her_viapoint.zip" in main
     assert "pytest" in tests
     ci = (ROOT / ".ci" / "run").read_text().splitlines()
     assert tests in ci, ".ci/run must run exactly the README's test command"
+    # the getting-started page repeats both commands exactly
+    started = (ROOT / "docs" / "getting-started.md").read_text().splitlines()
+    assert main in started and tests in started, "docs/getting-started.md must show the README's two commands"
 
 
-def test_figures_the_readme_embeds_are_regenerated_by_a_script():
+def test_readme_is_a_short_start_page():
     text = (ROOT / "README.md").read_text()
-    script = (ROOT / "scripts" / "reproduce_results.sh").read_text()
-    for ref in ("docs/ball_grasp_quintic.gif", "docs/joint3_cubic_vs_quintic.png", "docs/gui.png"):
-        if ref in text:
-            assert ref in script, f"{ref} is in the README but no script makes it"
+    assert len(text.splitlines()) <= 150, "the README is a start page; details go to docs/"
+    assert "![" in text and "docs/ball_grasp_quintic.gif" in text
+
+
+def test_readme_id_table_lists_every_registered_id():
+    from arm6r_gym import ENV_IDS
+
+    text = (ROOT / "README.md").read_text()
+    listed = set(re.findall(r"^\| `(Arm6RBall\w+-v0)` \|", text, flags=re.M))
+    sparse = {i for i in ENV_IDS if not i.endswith("Dense-v0")}
+    assert listed == sparse, "the README's id table must list every sparse id (each has a …Dense-v0 twin)"
+    assert all(i.replace("-v0", "Dense-v0") in ENV_IDS for i in sparse)
+
+
+def test_figures_the_docs_embed_are_regenerated_by_a_script():
+    """Every figure the README or a docs page embeds is written by a script in scripts/ (by its
+    path, or as docs/$name.png of a sweep in configs/sweeps/ by the script that runs it); the
+    source's figures and the GUI screenshot by scripts/reproduce_results.sh."""
+    scripts = {p: p.read_text() for p in (ROOT / "scripts").iterdir() if p.suffix in (".sh", ".py")}
+    reproduce = scripts[ROOT / "scripts" / "reproduce_results.sh"]
+    pages = [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))]
+    embedded = set()
+    for page in pages:
+        if "_build" in page.parts or "_generated" in page.parts:
+            continue
+        for target in re.findall(r"!\[[^\]]*\]\(([^)\s]+)\)", page.read_text()):
+            path = (page.parent / target).resolve()
+            assert path.exists(), f"{page.name} embeds {target}, which does not exist"
+            embedded.add(path.relative_to(ROOT).as_posix())
+    results = RESULTS_PAGE.read_text()
+    shown = ("docs/joint3_cubic_vs_quintic.png", "docs/gui.png", "docs/study_curves.png", "docs/viapoint_demos300.png")
+    for ref in shown:
+        assert ref in embedded, f"{ref} is no longer embedded in the docs"
+        assert Path(ref).name in results, f"docs/results.md must show {ref}"
+    for ref in sorted(embedded):
+        if ref in ("docs/ball_grasp_quintic.gif", "docs/joint3_cubic_vs_quintic.png", "docs/gui.png"):
+            assert ref in reproduce, f"{ref} is embedded but scripts/reproduce_results.sh does not make it"
+            continue
+        stem = Path(ref).stem
+        by_template = (ROOT / "configs" / "sweeps" / f"{stem}.yml").exists() and any(
+            "docs/$name.png" in s or 'docs/${name}.png' in s for s in scripts.values())
+        assert by_template or any(ref in s for s in scripts.values()), f"{ref} is embedded but no script makes it"
+
+
+def test_the_results_page_shows_the_tables_the_scripts_wrote():
+    """docs/results.md includes the tables the scripts write under results/ (so the page and
+    the files cannot differ), and says which script regenerates each."""
+    included = {p.relative_to(ROOT).as_posix() for p in _includes(RESULTS_PAGE)}
+    text = RESULTS_PAGE.read_text()
+    for table, script in (("results/bench.md", "scripts/reproduce_results.sh"),
+                          ("results/compare_planners.md", "scripts/reproduce_results.sh"),
+                          ("results/pipeline_levers.md", "benchmarks/pipeline_levers.py"),
+                          ("results/bench_compare.md", "benchmarks/bench_compare.sh"),
+                          ("results/fast_physics/table.md", "scripts/fast_physics_check.sh"),
+                          ("results/sweeps/study/table.md", "scripts/study.sh"),
+                          ("results/sweeps/viapoint_demos300/table.md", "scripts/train_viapoint_reliable.sh"),
+                          ("results/sweeps/viapoint_reliable/table.md", "scripts/train_viapoint_reliable.sh")):
+        assert (ROOT / table).exists(), table
+        assert table in included, f"docs/results.md must include {table}"
+        assert script in text, f"docs/results.md must say that {script} regenerates {table}"
+        assert (ROOT / script).exists(), script
+
+
+def _results_table(*args):
+    import subprocess
+    import sys
+
+    return subprocess.run([sys.executable, str(ROOT / "scripts" / "results_table.py"), *args],
+                          capture_output=True, text=True, check=True).stdout
 
 
 def test_the_study_table_is_the_kept_unseen_evaluations():
-    """`scripts/results_table.py --study study` (the README's study table) against the kept
-    JSON files it reads, recomputed here: per configuration the mean unseen success over the
-    seeds evaluated so far, each seed's figure, and "not run yet" where none is."""
+    """`scripts/results_table.py --study study` (the study table of docs/results.md, kept as
+    results/sweeps/study/table.md and included there) against the kept JSON files it reads,
+    recomputed here: per configuration the mean unseen success over the seeds evaluated so
+    far, each seed's figure, and "not run yet" where none is."""
     import json
-    import subprocess
-    import sys
 
     import numpy as np
 
     folder = ROOT / "results" / "sweeps" / "study"
     study = json.loads((folder / "study.json").read_text())
-    out = subprocess.run([sys.executable, str(ROOT / "scripts" / "results_table.py"), "--study", "study"],
-                         capture_output=True, text=True, check=True).stdout.splitlines()
+    printed = _results_table("--study", "study")
+    assert printed == (folder / "table.md").read_text(), \
+        "results/sweeps/study/table.md is stale: python scripts/results_table.py --study study > it"
+    assert folder / "table.md" in _includes(RESULTS_PAGE)
+    out = printed.splitlines()
     rows = {line.split(" | ")[0].lstrip("| "): line for line in out[2:]}
     assert len(rows) == len(study["configurations"])
     for c in study["configurations"]:
@@ -58,19 +138,21 @@ def test_the_study_table_is_the_kept_unseen_evaluations():
 
 
 def test_the_sweep_tables_are_the_kept_unseen_evaluations():
-    """`scripts/results_table.py --sweep NAME` (the README's per-seed tables) against the
-    kept JSON files: every seed of every configuration has a row, and its unseen cell is
-    that seed's final model's success and 95% interval as `arm6r eval` wrote them, and where
-    the checkpoint after 10,000 decisions was evaluated, its success."""
+    """`scripts/results_table.py --sweep NAME` (the per-seed tables of docs/results.md, kept as
+    results/sweeps/NAME/table.md and included there) against the kept JSON files: every seed
+    of every configuration has a row, and its unseen cell is that seed's final model's success
+    and 95% interval as `arm6r eval` wrote them, and where the checkpoint after 10,000
+    decisions was evaluated, its success."""
     import json
-    import subprocess
-    import sys
 
     for name in ("viapoint_reliable", "viapoint_demos300"):
         folder = ROOT / "results" / "sweeps" / name
         study = json.loads((folder / "study.json").read_text())
-        out = subprocess.run([sys.executable, str(ROOT / "scripts" / "results_table.py"), "--sweep", name],
-                             capture_output=True, text=True, check=True).stdout.splitlines()[2:]
+        printed = _results_table("--sweep", name)
+        assert printed == (folder / "table.md").read_text(), \
+            f"results/sweeps/{name}/table.md is stale: python scripts/results_table.py --sweep {name} > it"
+        assert folder / "table.md" in _includes(RESULTS_PAGE), name
+        out = printed.splitlines()[2:]
         seeds = [(c["env_id"], seed) for c in study["configurations"] for seed in c["per_seed"]]
         assert len(out) == len(seeds) == 10, name
         for line, (env_id, seed) in zip(out, seeds):
