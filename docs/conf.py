@@ -12,13 +12,13 @@ environment pages cannot drift from what the envs do.
 from __future__ import annotations
 
 import re
-import sys
 from pathlib import Path
 
+# The package must be installed (pip install -e ".[docs]"): envs/, agents/ and apps/ become
+# arm6r_gym's subpackages only through the install's package-dir mapping.
 DOCS = Path(__file__).resolve().parent
 ROOT = DOCS.parent
 GENERATED = DOCS / "_generated"
-sys.path.insert(0, str(ROOT))
 
 project = "arm6r-gym"
 author = "the arm6r-gym developers"
@@ -45,7 +45,7 @@ exclude_patterns = ["_build", "_generated", "Thumbs.db", ".DS_Store"]
 # MyST: $...$ and $$...$$ math, ::: fences, and an anchor on every heading down to ###, so
 # that `page.md#heading-slug` links work (the slug: lowercase, punctuation dropped, spaces
 # to hyphens, as GitHub makes them).
-myst_enable_extensions = ["dollarmath", "colon_fence", "deflist"]
+myst_enable_extensions = ["dollarmath", "colon_fence"]
 myst_heading_anchors = 3
 
 html_theme = "furo"

@@ -72,9 +72,9 @@ def test_figures_the_docs_embed_are_regenerated_by_a_script():
         if ref in ("docs/ball_grasp_quintic.gif", "docs/joint3_cubic_vs_quintic.png", "docs/gui.png"):
             assert ref in reproduce, f"{ref} is embedded but scripts/reproduce_results.sh does not make it"
             continue
-        stem = Path(ref).stem
+        stem = Path(ref).stem               # docs/$name.png of a sweep the script names
         by_template = (ROOT / "configs" / "sweeps" / f"{stem}.yml").exists() and any(
-            "docs/$name.png" in s or 'docs/${name}.png' in s for s in scripts.values())
+            ("docs/$name.png" in s or "docs/${name}.png" in s) and stem in s for s in scripts.values())
         assert by_template or any(ref in s for s in scripts.values()), f"{ref} is embedded but no script makes it"
 
 
