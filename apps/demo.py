@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from arm6r_gym.apps.experiments import scenario_from_seed
+from arm6r_gym.sim import project
 from arm6r_gym.trajectory import plan
 
 __all__ = ["make_demo"]
@@ -33,9 +34,9 @@ def make_demo(out: str | Path, interpolation: str = "quintic", seed: int = 0, wi
     traj = plan(sc.q_via, sc.times, method=interpolation, dt=0.01)
     path = base.arm.fk(traj.q)[:, :3, 3]
     vias = base.arm.fk(sc.q_via)[:, :3, 3]
-    view, proj = sim.camera(width, height, target=(0.4, 0.0, 0.15), distance=1.0, yaw=35, pitch=-30)
-    path_px = sim.project(path, view, proj, width, height)
-    via_px = sim.project(vias, view, proj, width, height)
+    view, proj = sim.camera.matrices(width, height, target=(0.4, 0.0, 0.15), distance=1.0, yaw=35, pitch=-30)
+    path_px = project(path, view, proj, width, height)
+    via_px = project(vias, view, proj, width, height)
     frames = []
 
     def grab():
@@ -51,10 +52,9 @@ def make_demo(out: str | Path, interpolation: str = "quintic", seed: int = 0, wi
 
     obs, _ = env.reset(seed=seed)
     grab()
-    sim.on_control_period = grab
     action, _ = PlannerPolicy(env).predict(obs)
-    _, _, _, _, info = env.step(action)
-    sim.on_control_period = None
+    with base.every_control_period(grab):           # a frame every control period of the motion
+        _, _, _, _, info = env.step(action)
     for _ in range(5):
         grab()
     env.close()

@@ -1,5 +1,6 @@
-"""The source's results reproduced (SPEC §4-5): the joint-3 figure of cubic beside quintic,
-and the cubic-versus-quintic comparison measured in the physics.
+"""The source's results reproduced (docs/mathematics.md#joint-trajectories,
+docs/mathematics.md#the-simulator): the joint-3 figure of cubic beside quintic, and the
+cubic-versus-quintic comparison measured in the physics.
 
 A *scenario* is the source's ball-grasp path: the start pose, via-point 1 at 1 s, via-point 2
 at 2 s and the ball at 3 s, as chosen by the planner-only reference policy for a ball drawn
@@ -32,14 +33,6 @@ class Scenario:
     label: str = ""
 
 
-def home_joints(arm: Arm6R) -> np.ndarray:
-    """The joints of the envs' start pose: hand pointing down at HOME_HAND_POSITION."""
-    from arm6r_gym.envs.core import HOME_HAND_POSITION
-    from arm6r_gym.envs.robot import top_down_pose
-
-    return arm.ik_closest(top_down_pose(HOME_HAND_POSITION, 0.0), np.zeros(6))
-
-
 def scenario_from_seed(seed: int, arm: Arm6R | None = None) -> Scenario:
     """The reference ViaSequence path for the ball that ``env.reset(seed=seed)`` places:
     start → via-point 1 → via-point 2 → ball at 1 s intervals (``reference_via_points``),
@@ -47,13 +40,12 @@ def scenario_from_seed(seed: int, arm: Arm6R | None = None) -> Scenario:
     from gymnasium.utils import seeding
 
     from arm6r_gym.agents.planner import reference_via_points
-    from arm6r_gym.envs.robot import chain_ik, top_down_pose
-    from arm6r_gym.envs.task import SpawnRegion
-    from arm6r_gym.sim import BALL_RADIUS
+    from arm6r_gym.envs.robot import chain_ik, home_joints, top_down_pose
+    from arm6r_gym.envs.tasks.grasp import BALL, SpawnRegion
 
     arm = arm or Arm6R.default()
     rng, _ = seeding.np_random(seed)              # as Env.reset(seed=seed) seeds its np_random
-    ball = SpawnRegion().sample(rng, BALL_RADIUS)
+    ball = SpawnRegion().sample(rng, BALL.radius)
     q0 = home_joints(arm)
     positions, yaws, durations = reference_via_points(arm.fk(q0)[:3, 3], ball)
     Q, _ = chain_ik(arm, [top_down_pose(p, y) for p, y in zip(positions, yaws)], q0)
@@ -175,11 +167,14 @@ def torque_metrics(tau: np.ndarray, qd: np.ndarray, t: np.ndarray, via_times, dt
     }
 
 
-def execute_metrics(sim, traj, q0) -> dict:
-    """Run ``traj`` in the physics, recording the motors every physics step."""
-    from arm6r_gym.envs.core import SETTLE_TIME
+def execute_metrics(sim, traj, q0, ball: int) -> dict:
+    """Run ``traj`` in the physics from joints ``q0``, recording the motors every physics step;
+    ``ball``: the ball's body in ``sim``'s world, put out of the way first."""
+    from arm6r_gym.envs.robot import SETTLE_TIME
+    from arm6r_gym.envs.tasks.grasp import BALL
 
-    sim.reset(q0, ball_position=[2.0, 2.0, sim.ball_radius])     # the ball out of the way
+    sim.reset(q0)
+    sim.scene.place(ball, [2.0, 2.0, BALL.radius])                 # the ball out of the way
     sim.hold(SETTLE_TIME)                                          # as the envs start
     stats = sim.execute(traj, record_torques=True)
     t = traj.times[0] + sim.physics_dt * np.arange(1, len(stats.torques) + 1)
@@ -223,13 +218,15 @@ def compare_planners(n: int = 100, seed: int = 0, setpoint_periods=(None, 0.05),
     """Cubic vs quintic vs spline over ``n`` ball-grasp scenarios (seeds seed..seed+n-1).
 
     Each path is executed in PyBullet twice: with a setpoint every physics step (the servo
-    rate, what the environments do) and with one every 50 ms (the staircase the
-    environments fed before). Then, inside ``Arm6RBallGraspViaSequence-v0`` with its defaults,
-    the reference policy's episode for each seed, the motors recorded. Returns per setting and
-    method the mean and sd of the metrics, and cubic / quintic ratios."""
+    rate, what the environments do) and with one every 50 ms (a staircase of setpoints, for
+    comparison), in a world of the arm and the ball (put out of the way). Then, inside
+    ``Arm6RBallGraspViaSequence-v0`` with its defaults, the reference policy's episode for
+    each seed, the motors recorded. Returns per setting and method the mean and sd of the
+    metrics, and cubic / quintic ratios."""
     from tqdm.auto import tqdm
 
     from arm6r_gym.envs.make import make_env
+    from arm6r_gym.envs.tasks.grasp import BALL
     from arm6r_gym.sim import Simulator
 
     arm = Arm6R.default()
@@ -239,11 +236,12 @@ def compare_planners(n: int = 100, seed: int = 0, setpoint_periods=(None, 0.05),
         key = "servo rate (a setpoint every physics step)" if period is None else \
             f"{1000 * period:.0f} ms setpoints"
         with Simulator(arm, setpoint_period=period) as sim:
+            ball = BALL.build(sim)                    # the envs' world: floor, arm, ball
             per = {m: {k: [] for k, _, _ in METRICS} for m in METHODS}
             for sc in tqdm(scenarios, desc=key, disable=not progress):
                 for method in METHODS:
                     traj = plan(sc.q_via, sc.times, method=method, dt=0.05)
-                    row = {**planned_metrics(traj, sc.times), **execute_metrics(sim, traj, sc.q_via[0])}
+                    row = {**planned_metrics(traj, sc.times), **execute_metrics(sim, traj, sc.q_via[0], ball)}
                     for k in per[method]:
                         per[method][k].append(row[k])
         results["settings"][key] = _summary(per, METRICS)

@@ -1,14 +1,18 @@
-"""``arm6r gui``: the source's interactive simulator in PyBullet's GUI (SPEC §5).
+"""``arm6r gui``: the source's interactive simulator in PyBullet's GUI
+(docs/mathematics.md#the-simulator).
 
 Its four parts: (1) forward kinematics, six joint sliders the arm follows live; (2) inverse
-kinematics, X Y Z roll pitch yaw sliders, the arm takes the SPEC §3 solution, a "branch"
-slider cycles through the valid ones, on-screen text says when a pose is unreachable and
-why; (3) the ball grasp, a cubic/quintic/spline switch and a "go" button that runs start →
-via-point 1 → via-point 2 → ball → grasp → lift with the planned path drawn; (4) settings,
-the robot config file and the control period, from the command line.
+kinematics, X Y Z roll pitch yaw sliders, the arm takes the closed-form solution
+(docs/mathematics.md#inverse-kinematics), a "branch" slider cycles through the valid ones,
+on-screen text says when a pose is unreachable and why; (3) the ball grasp, a
+cubic/quintic/spline switch and a "go" button that runs start → via-point 1 → via-point 2 →
+ball → grasp → lift with the planned path drawn; (4) settings, the robot config file and the
+control period, from the command line.
 
 :class:`GuiController` holds all of the mode logic and reads plain parameter values, so it
-runs (and is tested) without a display; :func:`run_gui` only adds the sliders around it.
+runs (and is tested) without a display; :func:`run_gui` only adds the sliders around it
+(through the simulator's :class:`~arm6r_gym.sim.DebugItems`). The ball and the success test
+are the ball-grasp task's (:class:`~arm6r_gym.envs.tasks.grasp.BallGraspTask`).
 """
 
 from __future__ import annotations
@@ -49,28 +53,30 @@ def sliders(arm: Arm6R, home_pose: np.ndarray) -> list[Slider]:
 
 
 class GuiController:
-    """The GUI's logic over a :class:`~arm6r_gym.sim.Simulator` (GUI or DIRECT)."""
+    """The GUI's logic over a :class:`~arm6r_gym.sim.Simulator` (GUI or DIRECT); it adds the
+    ball to the simulator's world (a :class:`BallGraspTask` of its own)."""
 
     def __init__(self, sim, ball_seed: int = 0):
         from arm6r_gym.envs.actions import ViaSequence
-        from arm6r_gym.envs.core import HOME_HAND_POSITION
-        from arm6r_gym.envs.robot import Robot
-        from arm6r_gym.envs.task import SpawnRegion
+        from arm6r_gym.envs.robot import Robot, home_joints
+        from arm6r_gym.envs.tasks.grasp import BallGraspTask
 
         self.sim = sim
         self.arm = sim.arm
         self.robot = Robot(self.arm, sim)
-        self.home = self.arm.ik_closest(Robot.top_down_pose(HOME_HAND_POSITION, 0.0), np.zeros(6))
+        self.home = home_joints(self.arm)
         self.rng = np.random.default_rng(ball_seed)
-        self.spawn = SpawnRegion()
-        self.ball = self.spawn.sample(self.rng, sim.ball_radius)
         self.sequence = ViaSequence()
+        #: the ball, its spawn region, the goal above it and the success threshold
+        self.task = BallGraspTask(sim=sim, lift_height=self.sequence.lift_height)
         self.q = self.home.copy()
         self.last_go = 0.0
         self.path_ids: list[int] = []
         self.status = ""
         self.robot.reset(self.q)
-        self.sim.place_ball(self.ball)
+        self.task.reset(self.rng)
+        #: where the ball was placed (m)
+        self.ball = self.task.ball_start.copy()
 
     def home_pose(self) -> np.ndarray:
         return self.arm.xyzrpy(self.arm.fk(self.home))
@@ -109,7 +115,8 @@ class GuiController:
                 f"rpy ({np.degrees(r):.1f}, {np.degrees(pi):.1f}, {np.degrees(yw):.1f}) deg")
 
     def inverse(self, x, y, z, roll, pitch, yaw, branch: int = 0) -> str:
-        """Part 2: the SPEC §3 solution (branch 0) or the branch-th valid one; or why none."""
+        """Part 2: the closed-form IK's least-joint-change solution (branch 0) or the
+        branch-th valid one; or why none (docs/mathematics.md#inverse-kinematics)."""
         from arm6r_gym.kinematics import ik, select_closest
 
         T = self.arm.pose(x, y, z, roll, pitch, yaw)
@@ -127,11 +134,11 @@ class GuiController:
         from arm6r_gym.agents.planner import reference_via_points
         from arm6r_gym.kinematics import UnreachablePose
 
+        task = self.task
         self.robot.interpolation = interpolation
-        self.ball = self.spawn.sample(self.rng, self.sim.ball_radius)
         self.robot.reset(self.home)
-        self.sim.place_ball(self.ball)
-        goal = self.ball + np.array([0.0, 0.0, self.sequence.lift_height])
+        task.reset(self.rng)                          # a new ball, and the goal above it
+        self.ball = task.ball_start.copy()
         hand = self.arm.fk(self.home)[:3, 3]
         action = self.sequence.encode(*reference_via_points(hand, self.ball, self.sequence.n_points))
         poses, durations = self.sequence.decode(action)
@@ -140,14 +147,13 @@ class GuiController:
         except UnreachablePose as err:
             return f"ball grasp: unreachable ({err.reason})"
         if self.sim.gui:
-            for i in self.path_ids:
-                self.sim.client.removeUserDebugItem(i)
-            self.path_ids = self.sim.draw_path(self.arm.fk(motion.trajectory.q)[:, :3, 3])
+            self.sim.debug.remove(self.path_ids)
+            self.path_ids = self.sim.debug.draw_path(self.arm.fk(motion.trajectory.q)[:, :3, 3])
         info = self.sequence.apply(action, self.robot)
         self.q = self.robot.joints()[0]
-        ball = self.sim.ball_state()[0]
-        lifted = ball[2] - self.sim.ball_radius
-        return (f"ball grasp ({interpolation}): {'success' if np.linalg.norm(ball - goal) < 0.03 else 'missed'}, "
+        ball = task.achieved_goal()
+        lifted = ball[2] - task.ball_radius
+        return (f"ball grasp ({interpolation}): {'success' if task.step_success(ball, task.goal) else 'missed'}, "
                 f"ball lifted {lifted:.3f} m in {info['sim_time']:.2f} s simulated")
 
 
@@ -155,32 +161,25 @@ def run_gui(robot_config: str | None = None, control_period: float = 0.05, exit_
             screenshot: str | None = None, ball_seed: int = 0) -> int:
     """Open the PyBullet GUI with the sliders and buttons and run until closed (or
     ``exit_after`` s); ``screenshot`` saves an image of the X screen just before exiting."""
-    import pybullet
-
     from arm6r_gym.sim import Simulator
 
     arm = Arm6R.from_yaml(robot_config) if robot_config else Arm6R.default()
     sim = Simulator(arm, gui=True, control_period=control_period)
-    c = sim.client
-    c.configureDebugVisualizer(pybullet.COV_ENABLE_GUI, 1)
-    for flag in (pybullet.COV_ENABLE_RGB_BUFFER_PREVIEW, pybullet.COV_ENABLE_DEPTH_BUFFER_PREVIEW,
-                 pybullet.COV_ENABLE_SEGMENTATION_MARK_PREVIEW):
-        c.configureDebugVisualizer(flag, 0)
-    c.resetDebugVisualizerCamera(1.3, 50, -25, [0.3, 0.0, 0.2])
+    debug = sim.debug
+    debug.show_controls(distance=1.3, yaw=50, pitch=-25, target=(0.3, 0.0, 0.2))
     ctl = GuiController(sim, ball_seed)
     specs = sliders(arm, ctl.home_pose())
     keys = ["mode"] + [f"q{i}" for i in range(1, 7)] + ["x", "y", "z", "roll", "pitch", "yaw", "branch", "quintic"]
-    ids = {k: c.addUserDebugParameter(s.name, s.low, s.high, s.start) for k, s in zip(keys, specs)}
-    ids["go"] = c.addUserDebugParameter("go (ball grasp)", 1, 0, 0)
+    ids = {k: debug.slider(s.name, s.low, s.high, s.start) for k, s in zip(keys, specs)}
+    ids["go"] = debug.slider("go (ball grasp)", 1, 0, 0)          # low > high: a button
     text_id = -1
     t_end = None if exit_after is None else time.monotonic() + exit_after
     try:
-        while c.isConnected() and (t_end is None or time.monotonic() < t_end):
-            params = {k: c.readUserDebugParameter(i) for k, i in ids.items()}
+        while debug.connected() and (t_end is None or time.monotonic() < t_end):
+            params = {k: debug.read(i) for k, i in ids.items()}
             status = ctl.update(params)
-            text_id = c.addUserDebugText(f"[{MODES[int(round(params['mode']))]}] {status}", [-0.2, -0.5, 0.75],
-                                         textColorRGB=[0.1, 0.1, 0.1], textSize=1.3,
-                                         replaceItemUniqueId=text_id if text_id >= 0 else -1)
+            text_id = debug.text(f"[{MODES[int(round(params['mode']))]}] {status}", (-0.2, -0.5, 0.75),
+                                 replace=text_id, color=(0.1, 0.1, 0.1), size=1.3)
             time.sleep(control_period)
         if screenshot:
             _screenshot(screenshot)

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Kill `arm6r train` (SIGKILL) at a random moment 6-12 s into a run that checkpoints every 10
 # steps, then --resume it; six times. Prints the newest checkpoint files at each kill and
-# whether the resume started (the fault issue's "checkpoints written atomically" check).
+# whether the resume started: checkpoints are written atomically, so every kill leaves one to resume from.
 set -uo pipefail
 work=$(mktemp -d)
 ok=0

@@ -1,5 +1,6 @@
-"""The measurements behind the pipeline's design choices (README "How an action travels" and
-"Speed and accuracy"). Not a test; prints Markdown (results/pipeline_levers.md):
+"""The measurements behind the pipeline's design choices
+(docs/environments/ball-grasp.md#how-an-action-travels, docs/results.md#the-pipelines-levers).
+Not a test; prints Markdown (results/pipeline_levers.md):
 
 1. the low-level ramp (10 planner episodes per row, seeds 0-9);
 2. what cheaper physics buys and costs: solver iterations and physics rate against speed,
@@ -74,26 +75,31 @@ def torque_trace(hz, iters, seed):
 def grasp_fidelity(hz, iters):
     """(mean mm the fingers' gap falls short of the ball's diameter once closed on it, largest
     mm the ball moves in the hand over a 1 s, 0.10 m lift) over three top-down grasps."""
+    from arm6r_gym.envs.tasks.grasp import BALL
     from arm6r_gym.robot import Arm6R
     from arm6r_gym.sim import Simulator
     from arm6r_gym.trajectory import plan
 
     arm = Arm6R.default()
     sim = Simulator(arm, physics_hz=hz, solver_iterations=iters)
-    r = sim.ball_radius
+    ball = BALL.build(sim)                            # the envs' world: floor, arm, ball
+    scene = sim.scene
+    r = BALL.radius
     sink, slip = [], []
     for x, y, yaw in ((0.5, 0.05, 0.3), (0.48, -0.1, 0.0), (0.52, 0.12, -0.5)):
         T = arm.pose(x, y, r, np.pi, 0, yaw)
         q = arm.ik_closest(T, np.zeros(6))
-        sim.reset(q, ball_position=T[:3, 3])
+        sim.reset(q)
+        scene.place(ball, T[:3, 3])                   # the ball between the open fingers
         sim.hold(0.2)
-        sim.grip(0.0, 0.5)
-        sink.append(2 * r - sim.gripper_opening())
+        sim.set_gripper_opening(0.0)                  # close on it
+        sim.hold(0.5)
+        sink.append(2 * r - scene.gripper_opening())
         T_up = T.copy()
         T_up[2, 3] += 0.10
-        before = sim.ball_state()[0] - sim.hand_pose()[:3, 3]
+        before = scene.body_state(ball)[0] - scene.hand_pose()[:3, 3]
         sim.execute(plan(np.stack([q, arm.ik_closest(T_up, q)]), [0, 1.0], via_rule="rest"), settle=1.0)
-        slip.append(np.linalg.norm(sim.ball_state()[0] - sim.hand_pose()[:3, 3] - before))
+        slip.append(np.linalg.norm(scene.body_state(ball)[0] - scene.hand_pose()[:3, 3] - before))
     sim.close()
     return 1e3 * float(np.mean(sink)), 1e3 * float(np.max(slip))
 
@@ -115,7 +121,7 @@ def physics_settings():
     print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for hz, iters in SETTINGS:
         kw = {"physics_hz": hz, "solver_iterations": iters}
-        # speed: the best of two runs (this machine's speed wanders by ±15% from run to run)
+        # speed: the best of two runs (a machine's speed wanders from run to run)
         runs = [speed("ViaPoint", 15 if QUICK else 45, True, **kw) for _ in range(2)]
         us, rtf = min(r[0] for r in runs), max(r[1] for r in runs)
         eed = max(speed("EEDelta", 300 if QUICK else 1000, False, **kw)[2] for _ in range(2))
@@ -142,8 +148,9 @@ def physics_settings():
 
 
 def coarser_setpoints():
-    """Setpoints every second physics step instead of every one (a lever the pipeline issue
-    allowed if the in-env result holds): torque steps at the via-points of ViaSequence paths."""
+    """Setpoints every second physics step instead of every one: torque steps at the via-points
+    of ViaSequence paths and the planner's grasps (the lever is open only if the in-env
+    cubic/quintic result holds)."""
     print("\n| setpoints | cubic: torque step at via-points, N·m | quintic | spline | cubic / quintic | "
           "planner grasps |")
     print("|---|---:|---:|---:|---:|---:|")

@@ -1,4 +1,5 @@
-"""Training speed of SAC + HER on EEDelta by thread setting (the README's "Threads" table).
+"""Training speed of SAC + HER on EEDelta by thread setting (the table of
+docs/results.md#training-speed-and-threads).
 
     python benchmarks/threads.py                                   # PyTorch's default threads
     OMP_NUM_THREADS=1 python benchmarks/threads.py                 # one thread

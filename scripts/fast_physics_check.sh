@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The fastest physics that still holds the ball (README "Cheaper physics?"): 120 Hz with 100
+# The fastest physics that still holds the ball (docs/results.md#cheaper-physics): 120 Hz with 100
 # solver iterations. The reference policy in every mode and interpolation, and the published
 # models, on 100 unseen episodes each (seeds 100000..), two evaluations at a time; JSON in
 # results/fast_physics/, a table on stdout.

@@ -14,16 +14,16 @@ import gymnasium as gym
 import numpy as np
 
 import arm6r_gym  # noqa: F401
-from arm6r_gym.agents.evaluate import _load_any, spaces_compatible
+from arm6r_gym.agents.evaluate import load_policy
 from arm6r_gym.files import atomic_path
 
 
 def main(path: str, env_id: str) -> None:
     env = gym.make(env_id)
-    model = _load_any(path)
-    for name in ("observation_space", "action_space"):
-        if not spaces_compatible(getattr(model, name), getattr(env, name)):
-            raise SystemExit(f"{path}: {name} differs beyond Box bounds; retrain instead")
+    try:
+        model = load_policy(path, env)            # refuses spaces that differ beyond Box bounds
+    except ValueError as err:
+        raise SystemExit(f"{err}; only Box bounds may differ: retrain instead") from None
     observations = [env.reset(seed=s)[0] for s in range(20)]
     before = [model.predict(o, deterministic=True)[0] for o in observations]
     for part in [model, model.policy, *(getattr(model, n) for n in ("actor", "critic", "critic_target")

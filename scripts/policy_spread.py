@@ -1,4 +1,4 @@
-"""The diagnosis figures of issue 12 for a trained model: the stochastic policy's action
+"""Diagnosis figures for a trained model: the stochastic policy's action
 spread at an episode's first observation, and a step-by-step trace of a few episodes
 (asked via-point, gripper, clipped distance, held, ball lift, reward).
 

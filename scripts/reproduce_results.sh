@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Regenerates every figure and number the README quotes (except the trained baselines,
+# Regenerates every figure and number docs/results.md quotes (except the trained baselines,
 # see scripts/train_baselines.sh). Writes results/*.json and docs/*.{png,gif}.
 # Run from the repository root in an environment where `pip install -e .` was done.
 set -euo pipefail

@@ -1,4 +1,4 @@
-"""Print the README's results tables (Markdown) from results/*.json.
+"""Print the results tables of docs/results.md (Markdown) from results/*.json.
 
     python scripts/results_table.py                             # policies on 500 episodes
     python scripts/results_table.py --sweep viapoint_reliable   # a kept sweep, per seed

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The action-space study of the README, resumable across sittings (issue 12):
+# The action-space study (docs/results.md#the-action-space-study), resumable across sittings:
 #   scripts/study.sh            train what is not done yet (20 min per run, 2 at a time),
 #                               keep the small files, evaluate every final model on 100
 #                               unseen episodes, regenerate the table and the figure

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# History: the first wave's trained baselines (one seed each, on the 50 ms physics); the
-# published models now come from scripts/train_viapoint_reliable.sh. The same 45-minute wall-clock budget per run, one core
-# each (torch threads = 1, one env), then 500 evaluation episodes on unseen seeds of the best
-# model, and the learning-curve figure. Runs the three trainings one after another unless
-# PARALLEL=1 (the README's numbers: ViaPoint alone; EEDelta and JointDelta side by side).
+# The first wave's trained baselines (docs/results.md#history-the-first-wave; one seed each, on
+# the 50 ms physics); the published models come from scripts/train_viapoint_reliable.sh. The
+# same 45-minute wall-clock budget per run, one core each (torch threads = 1, one env), then
+# 500 evaluation episodes on unseen seeds of the best model, and the learning-curve figure.
+# Runs the three trainings one after another unless PARALLEL=1 (EEDelta and JointDelta side
+# by side after ViaPoint alone).
 set -euo pipefail
 MINUTES=${MINUTES:-45}
 mkdir -p runs results docs

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The README's "Learning that holds on every seed": SAC on ViaPoint, dense and sparse + HER,
-# seeds 1-5, 20 minutes per run on one core, two at a time (about 100 minutes on 2 cores);
+# docs/results.md#learning-that-holds-on-every-seed: SAC on ViaPoint, dense and sparse + HER,
+# seeds 1-5, 20 minutes per run on one core, two at a time;
 # then the small files, every final model on 100 unseen episodes, the table, the figure,
 # and the published models: per reward, the final model with the best unseen success (the
 # lowest seed on a tie). Resumable: run it again after an interruption.
@@ -13,7 +13,7 @@ out=runs/sweeps/$name
 if [ -d "$out" ]; then resume=--resume; else resume=; fi
 arm6r sweep "configs/sweeps/$name.yml" --out "$out" $resume
 scripts/keep_sweep_files.sh "$out"
-# the final models, and the checkpoints after 10,000 decisions (the aim: 10 minutes)
+# the final models, and the checkpoints after 10,000 decisions (how far a short training gets)
 MODELS="model checkpoints/model_10000_steps" scripts/eval_sweep_models.sh "$out" 100 > "results/sweeps/$name/eval_unseen.md"
 python scripts/results_table.py --sweep "$name" > "results/sweeps/$name/table.md"
 arm6r plot curves --study "results/sweeps/$name" --out "docs/$name.png" --force

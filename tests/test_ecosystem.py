@@ -1,6 +1,6 @@
-"""At home in the RL ecosystem: the README's "Use it with" blocks run as written, the zoo
-trains and enjoys, published models load the standard SB3 way, stdout carries results only,
-the URDF export matches the DH frames."""
+"""At home in the RL ecosystem: the "Use it with" blocks of docs/getting-started.md run as
+written, the zoo trains and enjoys, published models load the standard SB3 way, stdout
+carries results only, the URDF export matches the DH frames."""
 
 from __future__ import annotations
 
@@ -18,28 +18,29 @@ import pytest
 import yaml
 
 import arm6r_gym  # noqa: F401
-from arm6r_gym import Arm6R, cli
+from arm6r_gym import Arm6R
+from arm6r_gym.apps import cli
 
 ROOT = Path(__file__).resolve().parents[1]
-README = (ROOT / "README.md").read_text()
+GETTING_STARTED = (ROOT / "docs" / "getting-started.md").read_text()
 
 
 def _blocks(lang: str) -> list[str]:
-    section = README.split("## Use it with", 1)[1].split("\n## ", 1)[0]
+    section = GETTING_STARTED.split("## Use it with", 1)[1].split("\n## ", 1)[0]
     return re.findall(rf"```{lang}\n(.*?)```", section, flags=re.S)
 
 
 @pytest.mark.parametrize("index", range(len(_blocks("python"))))
-def test_readme_use_it_with_python_blocks_run(tmp_path, monkeypatch, index):
+def test_use_it_with_python_blocks_run(tmp_path, monkeypatch, index):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "models").symlink_to(ROOT / "models")
     code = _blocks("python")[index]
-    exec(compile(code, f"README block {index}", "exec"), {"__name__": "__readme__"})
+    exec(compile(code, f"getting-started block {index}", "exec"), {"__name__": "__docs__"})
     if "RecordVideo" in code:
         assert list((tmp_path / "videos").glob("*.mp4"))
 
 
-def test_readme_zoo_commands_train_save_and_enjoy(tmp_path):
+def test_zoo_commands_train_save_and_enjoy(tmp_path):
     lines = [line for line in _blocks("bash")[0].splitlines() if line.startswith("python -m rl_zoo3")]
     train, enjoy = (shlex.split(line) for line in lines)
     train = [a if a != "configs/zoo/sac.yml" else str(ROOT / a) for a in train] + ["-n", "300"]
@@ -77,7 +78,8 @@ def test_published_models_load_the_standard_sb3_way():
 
 
 def test_eval_stdout_is_only_the_result(tmp_path):
-    base = [sys.executable, "-m", "arm6r_gym.apps.cli", "eval", "--env", "Arm6RBallGraspViaSequence-v0", "--episodes", "2"]
+    base = [sys.executable, "-m", "arm6r_gym.apps.cli", "eval", "--env", "Arm6RBallGraspViaSequence-v0",
+            "--episodes", "2"]
     r = subprocess.run(base, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     lines = r.stdout.strip().splitlines()
