@@ -131,7 +131,7 @@ class PlannerPolicy:
             k = 6
         a[k] = 1.0 if close else -1.0
         if mode.variable_duration:
-            a[k + 1] = (mode.duration - 0.5) / 0.75 - 1.0
+            a[k + 1] = mode.DURATIONS.encode(mode.duration)
         return np.clip(a, -1, 1)
 
     def _via_sequence(self, o) -> np.ndarray:

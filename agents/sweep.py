@@ -43,7 +43,7 @@ from arm6r_gym.envs.make import check_env_id
 from arm6r_gym.files import atomic_write_text
 from arm6r_gym.yamlfile import load_yaml, short
 
-__all__ = ["SweepSpec", "Trial", "aggregate", "format_study", "load_spec", "run_sweep"]
+__all__ = ["SweepSpec", "Trial", "aggregate", "ci95", "format_study", "load_spec", "run_sweep"]
 
 _SPEC_KEYS = {"envs", "algos", "seeds", "timesteps", "max_minutes", "hp", "env_kwargs", "checkpoint_freq",
               "seeds_per_env"}
@@ -294,7 +294,7 @@ def run_summary(run: Path) -> dict:
     return out
 
 
-def _ci95(values: list[float]) -> list[float] | None:
+def ci95(values: list[float]) -> list[float] | None:
     """95% t-interval of the mean success across seeds, within [0, 1] (None for fewer than two)."""
     if len(values) < 2:
         return None
@@ -325,7 +325,7 @@ def aggregate(out: str | Path, spec: SweepSpec) -> dict:
         configs.append({
             "env_id": env, "algo": algo, "env_kwargs": spec.env_kwargs or {}, "seeds": spec.seeds_of(env),
             "final_success_mean": float(np.mean(finals)) if finals else None,
-            "final_success_ci95": _ci95(finals),
+            "final_success_ci95": ci95(finals),
             "final_success_per_seed": {k: v.get("final_success") for k, v in per_seed.items()},
             "ik_failures_per_episode": float(np.mean(iks)) if iks else None,
             "per_seed": per_seed,

@@ -204,10 +204,12 @@ def _nonnegative_int(text: str) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
-        prog="arm6r", description="arm6r-gym: the 6R arm of SPEC.md as Gymnasium environments.",
+        prog="arm6r", description="arm6r-gym: the six-joint arm of a published study as Gymnasium environments.",
         formatter_class=_HelpFormatter)
     parser.add_argument("--version", action="version", version=f"arm6r-gym {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    #: every command's parser, by name (argparse keeps them private)
+    parser.commands = sub.choices
 
     p = sub.add_parser("bench", help="print the benchmark tables (ratios against same-run references)",
                        formatter_class=_HelpFormatter)

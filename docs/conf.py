@@ -67,16 +67,6 @@ napoleon_numpy_docstring = True
 # ----------------------------------------------------------------------------- generated
 
 
-def _fallback_id_table() -> str:
-    """The id table from ``ENV_IDS`` alone, for a tree whose registry has no
-    ``markdown_id_table`` yet."""
-    from arm6r_gym import ENV_IDS
-
-    rows = ["| id | |", "|---|---|"]
-    rows += [f"| `{env_id}` | |" for env_id in ENV_IDS]
-    return "\n".join(rows)
-
-
 def generated_pages() -> dict[str, str]:
     """File name under ``docs/_generated/`` -> Markdown text, all from the code."""
     from arm6r_gym.envs import observation
@@ -85,13 +75,9 @@ def generated_pages() -> dict[str, str]:
     pages = {"observation.md": observation.markdown_table()}
     for name, mode in ACTION_MODES.items():
         pages[f"action_{name}.md"] = mode.TABLE
-    try:
-        from arm6r_gym.envs.registry import markdown_id_table
-    except ImportError:
-        ids = _fallback_id_table()
-    else:
-        ids = markdown_id_table()
-    pages["ids.md"] = ids
+    from arm6r_gym.envs.registry import markdown_id_table
+
+    pages["ids.md"] = markdown_id_table()
     return pages
 
 

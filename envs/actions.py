@@ -1,7 +1,7 @@
 """Action modes: how an action in [-1, 1]^n becomes motion of the arm.
 
 Every mode has a Box(-1, 1) space, a table of what each entry means (``TABLE``, quoted in
-the env docstring and the README) and ``apply(action, robot) -> info``. Actions arrive
+the env docstring and the docs) and ``apply(action, robot) -> info``. Actions arrive
 already clipped to [-1, 1] by the environment.
 """
 

@@ -80,7 +80,7 @@ def register_envs() -> None:
 
 
 def markdown_id_table() -> str:
-    """The id table of the README and the docs: one row per task and mode, both rewards."""
+    """The id table of the README and the docs pages: one row per task and mode, both rewards."""
     rows = ["| id (sparse reward; `…Dense-v0` for the dense one) | task | action | decisions per episode |",
             "|---|---|---|---|"]
     for task, row in TASKS.items():

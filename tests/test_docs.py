@@ -128,7 +128,7 @@ def test_the_site_builds_with_warnings_as_errors(tmp_path):
 
 def test_slug_rule():
     assert slug("The arm and its DH model") == "the-arm-and-its-dh-model"
-    assert slug("The misprint in the source's Table 2") == "the-misprint-in-the-sources-table-2"
+    assert slug("The misprints in the source's formulas") == "the-misprints-in-the-sources-formulas"
     assert slug("Cheaper physics?") == "cheaper-physics"
     assert slug("`arm6r sweep` on a cluster") == "arm6r-sweep-on-a-cluster"
 
@@ -137,7 +137,7 @@ def test_the_mathematics_page_has_the_headings_code_links_to():
     found = anchors(DOCS / "mathematics.md")
     for a in ("the-arm-and-its-dh-model", "forward-kinematics", "inverse-kinematics", "the-eight-branches",
               "the-least-joint-change-rule", "singular-families", "joint-trajectories",
-              "cubic-and-quintic-segments", "the-via-point-velocity-rule", "the-misprint-in-the-sources-table-2",
+              "cubic-and-quintic-segments", "the-via-point-velocity-rule", "the-misprints-in-the-sources-formulas",
               "the-simulator"):
         assert a in found, a
 
@@ -155,7 +155,6 @@ def test_every_internal_reference_resolves():
     assert not broken, "broken internal references:\n" + "\n".join(broken)
 
 
-@pytest.mark.xfail(strict=False, reason="code comments are being relinked")
 def test_nothing_cites_notes_outside_the_repository():
     # spelled in pieces so that this file does not match itself
     needles = ["SPEC" + " §", "SPEC" + ".md", "DESIGN" + ".md", "STYLE" + ".md"]

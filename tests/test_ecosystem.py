@@ -103,7 +103,7 @@ def test_train_stdout_is_only_the_run_folder(tmp_path):
 
 def test_help_texts_have_no_empty_defaults():
     parser = cli.build_parser()
-    for name, sub in parser._subparsers._group_actions[0].choices.items():
+    for name, sub in parser.commands.items():
         text = sub.format_help()
         assert "(default: )" not in text and "(default: None)" not in text, name
 
@@ -117,7 +117,8 @@ def test_check_env_passes_headless_with_rgb_array():
 
 
 def test_urdf_export_loads_in_a_fresh_pybullet_and_matches_the_dh_frames(tmp_path):
-    from arm6r_gym.sim._quiet import BulletClient, pybullet
+    import pybullet
+    from pybullet_utils.bullet_client import BulletClient
 
     cfg = yaml.safe_load((Path(arm6r_gym.robot.default_config_path())).read_text())
     cfg["name"] = "longer_arm"

@@ -1,5 +1,5 @@
-"""Nothing lost, nothing silently wrong: one regression test per case of the fault list
-(issue 8), named after the case. Files are checked on disk, errors by their one line."""
+"""Nothing lost, nothing silently wrong: one regression test per known fault,
+named after the case. Files are checked on disk, errors by their one line."""
 
 from __future__ import annotations
 

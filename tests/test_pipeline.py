@@ -200,8 +200,14 @@ def test_low_level_ramp_lowers_torque_steps(mode):
     assert steps[True] < 0.5 * steps[False], steps
 
 
-def test_readme_observation_table_is_generated_from_the_same_table():
+def test_the_docs_observation_table_is_generated_from_the_same_table():
+    import importlib.util
     from pathlib import Path
 
-    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
-    assert observation.markdown_table() in readme
+    root = Path(__file__).resolve().parents[1]
+    spec = importlib.util.spec_from_file_location("docs_conf", root / "docs" / "conf.py")
+    conf = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(conf)
+    assert conf.generated_pages()["observation.md"] == observation.markdown_table()
+    page = (root / "docs" / "environments" / "ball-grasp.md").read_text()
+    assert "_generated/observation.md" in page
