@@ -191,7 +191,7 @@ arm does not move (`clipped` is then the whole distance asked)."""
         if failure:
             info.update(ik_failed=True, ik_reason=failure["ik_reason"],
                         planning_time=info["planning_time"] + failure["planning_time"],
-                        clipped=float(np.linalg.norm(T[:3, 3] - robot.arm.fk(motion.q_via[-1])[:3, 3])))
+                        clipped=float(np.linalg.norm(T[:3, 3] - robot.pose_of(motion.q_via[-1])[:3, 3])))
         was_closed = robot.gripper_closed
         robot.set_gripper_closed(close)
         if close != was_closed:

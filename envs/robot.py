@@ -128,9 +128,13 @@ class Robot:
         """The simulated hand frame H, 4×4 (m)."""
         return self.sim.scene.hand_pose()
 
+    def pose_of(self, q: np.ndarray) -> np.ndarray:
+        """The hand pose (4×4, m) of joints ``q`` (6,) rad, by the arm's kinematics."""
+        return self.arm.fk(q)
+
     def commanded_pose(self) -> np.ndarray:
         """The hand pose (4×4, m) of the commanded joints (where the arm is being driven)."""
-        return self.arm.fk(self.q_cmd)
+        return self.pose_of(self.q_cmd)
 
     def gripper_opening(self) -> float:
         return self.sim.scene.gripper_opening()
