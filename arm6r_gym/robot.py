@@ -176,6 +176,17 @@ def _number(source, key, value, positive=True) -> float:
     return value
 
 
+#: Largest values the physics and the observation bounds admit: a link 0.5 m thick, the
+#: density of the densest metal (osmium, 22,600 kg/m³, rounded up), a gripper opening of 1 m
+#: (the bound of the observation's ``opening``).
+_UPPER = {"link_radius": 0.5, "link_density": 25_000.0, "max_opening": 1.0}
+
+
+def _at_most(source, key, value, upper) -> None:
+    if value > upper:
+        _fail(source, key, f"must be at most {upper:g}, got {value:g}")
+
+
 def _vector(source, key, value, n=6) -> tuple[float, ...]:
     if not isinstance(value, list) or len(value) != n:
         _fail(source, key, f"expected a list of {n} numbers, got {short(value)}")
@@ -221,7 +232,10 @@ def _parse_gripper(source: str, raw: Any) -> GripperSpec:
     for key in raw:
         if key not in known:
             _fail(source, f"gripper.{key}", f"unknown key (known: {', '.join(known)})")
-    return GripperSpec(**{k: _number(source, f"gripper.{k}", v) for k, v in raw.items()})
+    values = {k: _number(source, f"gripper.{k}", v) for k, v in raw.items()}
+    if "max_opening" in values:
+        _at_most(source, "gripper.max_opening", values["max_opening"], _UPPER["max_opening"])
+    return GripperSpec(**values)
 
 
 def _parse_config(data: Any, source: str) -> Arm6R:
@@ -244,6 +258,7 @@ def _parse_config(data: Any, source: str) -> Arm6R:
     for key in ("link_radius", "link_density"):
         if key in data:
             kwargs[key] = _number(source, key, data[key])
+            _at_most(source, key, kwargs[key], _UPPER[key])
     if "gripper" in data:
         kwargs["gripper"] = _parse_gripper(source, data["gripper"])
     return Arm6R(lengths=_parse_lengths(source, data["lengths"], scale),

@@ -10,6 +10,7 @@ refused in milliseconds instead of filling the memory. Every failure is one ``Va
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Any
 
@@ -90,6 +91,14 @@ def _count_nodes(data: Any, limit: int) -> int:
             stack.extend(item)
     return count
 
+
+
+# YAML 1.1 (PyYAML) reads "1e30" or "3e-4" as strings: a float needs a dot there. People write
+# them as numbers, so this loader also reads exponent forms without a dot as floats (YAML 1.2).
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"))
 
 def load_yaml(path: str | Path, what: str = "YAML file", allow_aliases: bool = False) -> Any:
     """Parse one YAML file within the limits above; ``what`` names the file in errors

@@ -23,7 +23,7 @@ from arm6r_gym.envs.observation import ROBOT_FIELDS, ObservationTable
 from arm6r_gym.envs.registry import TASKS
 from arm6r_gym.envs.robot import HOME_HAND_POSITION, SETTLE_TIME, Robot, home_joints
 from arm6r_gym.envs.tasks import Task
-from arm6r_gym.kinematics import BRANCH_NAMES
+from arm6r_gym.kinematics import BRANCH_NAMES, UnreachablePose
 from arm6r_gym.robot import Arm6R
 from arm6r_gym.sim import SOLVER_ITERATIONS, Simulator
 
@@ -188,10 +188,7 @@ class Arm6RTaskEnv(gym.Env):
         if (not isinstance(image_size, (tuple, list)) or len(image_size) != 2
                 or not all(isinstance(v, int) and not isinstance(v, bool) and 8 <= v <= 1024 for v in image_size)):
             raise ValueError(f"image_size must be (width, height), integers in [8, 1024], got {image_size!r}")
-        camera = {**DEFAULT_CAMERA, **(camera or {})}
-        unknown = set(camera) - set(DEFAULT_CAMERA)
-        if unknown:
-            raise TypeError(f"camera has no option {sorted(unknown)[0]!r} (options: {', '.join(DEFAULT_CAMERA)})")
+        camera = _check_camera(camera)
         if sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
             # "human" needs a display: without one, say so in this instance's metadata, so
             # Gymnasium's check_env (which makes the env once per declared mode) passes headless
@@ -201,6 +198,12 @@ class Arm6RTaskEnv(gym.Env):
         mode_kwargs = _mode_kwargs(action_mode, action_mode_kwargs, frame=frame, orientation=orientation,
                                    variable_duration=variable_duration, n_points=n_points)
         self.arm = Arm6R.from_yaml(robot_config) if robot_config else Arm6R.default()
+        arm_name = f"{robot_config}" if robot_config else "the default arm"
+        try:
+            self.q_home = home_joints(self.arm)
+        except UnreachablePose as err:
+            raise ValueError(f"{arm_name}: the home pose (hand at {HOME_HAND_POSITION} m pointing down) has no "
+                             f"IK solution within the joint limits ({err.reason})") from None
         self.action_mode = ACTION_MODES[action_mode](**mode_kwargs)
         self.render_mode = render_mode
         self.render_size = (int(render_width), int(render_height))
@@ -212,11 +215,15 @@ class Arm6RTaskEnv(gym.Env):
                              servo_ramp=servo_ramp, solver_iterations=int(solver_iterations))
         self.robot = Robot(self.arm, self.sim, interpolation=interpolation)
         self.task = task_cls(sim=self.sim, reward_type=reward_type, ik_penalty=ik_penalty, **task_kwargs)
+        try:
+            self.task.check_reachable(self.arm)
+        except ValueError as err:
+            self.sim.close()
+            raise ValueError(f"{arm_name}: {err}") from None
         #: the layout of the ``observation`` vector: the robot's fields, then the task's
         self.obs_table = ObservationTable(ROBOT_FIELDS + tuple(self.task.obs_fields))
         self.action_space = self.action_mode.space
         self.observation_space = self._observation_space()
-        self.q_home = home_joints(self.arm)
         self._initial_state = self._settled_start()
         self._closed = False
 
@@ -367,6 +374,25 @@ def _check_make_kwargs(*, control_period, physics_hz, ik_penalty, render_width, 
                       unit=" s (or None)")
     for name, value in flags.items():
         checks.flag(name, value)
+
+
+def _check_camera(camera: dict | None) -> dict:
+    """The camera options over the default, each checked: ``target`` three finite numbers (m),
+    ``distance`` in (0, 100] m, ``yaw`` and ``pitch`` finite angles (degrees)."""
+    if camera is not None and not isinstance(camera, dict):
+        raise TypeError(f"camera must be a dict of {', '.join(DEFAULT_CAMERA)}, got {type(camera).__name__}")
+    out = {**DEFAULT_CAMERA, **(camera or {})}
+    unknown = set(out) - set(DEFAULT_CAMERA)
+    if unknown:
+        raise TypeError(f"camera has no option {sorted(unknown)[0]!r} (options: {', '.join(DEFAULT_CAMERA)})")
+    target = out["target"]
+    if not isinstance(target, (tuple, list, np.ndarray)) or len(target) != 3:
+        raise TypeError(f"camera target must be 3 numbers (x, y, z in m), got {target!r}")
+    out["target"] = tuple(checks.number(f"camera target[{i}]", v) for i, v in enumerate(target))
+    out["distance"] = checks.number("camera distance", out["distance"], low=0, high=100, low_open=True, unit=" m")
+    out["yaw"] = checks.number("camera yaw", out["yaw"])
+    out["pitch"] = checks.number("camera pitch", out["pitch"])
+    return out
 
 
 def task_class(task: str | type[Task]) -> type[Task]:

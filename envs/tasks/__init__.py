@@ -65,6 +65,10 @@ class Task:
         array) and ``info_field(key)``: that field of the step's info (same shape as ``d``)."""
         raise NotImplementedError
 
+    def check_reachable(self, arm) -> None:
+        """Raise ValueError, naming the pose, if the arm cannot reach what the task will ask of
+        it (called when an env is made, so an impossible task fails there, not as 0% success)."""
+
     def step_info(self, parts: dict[str, np.ndarray], info: dict) -> None:
         """Add to ``info`` what the task reports of a step (``parts``: the observation's values
         by field name)."""

@@ -39,6 +39,8 @@ class BallSpec:
 
 #: The source's ball.
 BALL = BallSpec()
+#: How high above the ball a pre-grasp pose may stand (the reference planner's is lower).
+PRE_GRASP_CLEARANCE = 0.08
 
 
 @dataclass(frozen=True)
@@ -107,6 +109,23 @@ class BallGraspTask(Task):
         self.ball_start = np.zeros(3)
         #: the ball's body id (None without a world)
         self.ball = ball.build(sim) if sim is not None else None
+
+    def check_reachable(self, arm) -> None:
+        """Every top-down grasp, pre-grasp and lift pose over a grid of the spawn region (three
+        yaws) has an IK solution within the arm's joint limits."""
+        points = self.spawn.grid(9, 9, self.ball_radius)
+        for yaw in (-np.pi, 0.0, np.pi / 2):
+            for dz, what in ((0.0, "grasp"), (PRE_GRASP_CLEARANCE, "pre-grasp"), (self.lift_height, "lift")):
+                T = arm.pose(points[:, 0], points[:, 1], points[:, 2] + dz, np.pi, 0.0, yaw)
+                _, valid = arm.ik_batch(T)
+                missing = np.flatnonzero(~valid.any(axis=1))
+                if missing.size:
+                    p = points[missing[0]] + [0.0, 0.0, dz]
+                    raise ValueError(
+                        f"the {what} pose over the spawn region, hand at ({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}) m "
+                        f"pointing down with yaw {yaw:.2f} rad, has no IK solution within the joint limits "
+                        f"({missing.size} of {len(points)} grid points fail): give the task a spawn region the "
+                        "arm reaches, task_kwargs={'spawn': SpawnRegion(...)}")
 
     def reset(self, rng: np.random.Generator) -> None:
         """Draw a ball position on the floor, place the ball there at rest and set the goal
