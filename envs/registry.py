@@ -9,12 +9,12 @@ loads only when an id is made (string entry points).
 >>> ENV_IDS[:2]
 ['Arm6RBallGraspViaPoint-v0', 'Arm6RBallGraspViaPointDense-v0']
 >>> spec_of("Arm6RBallGraspEEDeltaDense-v0")
-EnvSpec(task='Grasp', mode='EEDelta', reward='dense', max_episode_steps=100)
+EnvSpec(task='Grasp', mode='EEDelta', reward='dense', max_episode_steps=100, mode_kwargs={})
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 __all__ = ["ENTRY_POINT", "ENV_IDS", "MAX_EPISODE_STEPS", "MODES", "REWARDS", "TASKS", "EnvSpec", "TaskRow",
            "markdown_id_table", "register_envs", "spec_of"]
@@ -25,11 +25,14 @@ ENTRY_POINT = "arm6r_gym.envs.core:Arm6RTaskEnv"
 
 @dataclass(frozen=True)
 class TaskRow:
-    """A task of the table: its class (``module:Class``, imported at make time) and a line of
-    what it asks, for the docs."""
+    """A task of the table: its class (``module:Class``, imported at make time), a line of
+    what it asks, for the docs, and where the task needs them, per action mode: a time limit
+    other than the mode's (``steps``) and options of the mode (``mode_kwargs``)."""
 
     cls: str
     summary: str
+    steps: dict[str, int] = field(default_factory=dict)
+    mode_kwargs: dict[str, dict] = field(default_factory=dict)
 
 
 #: The tasks, by the name their ids carry.
@@ -52,11 +55,14 @@ class EnvSpec:
     mode: str
     reward: str
     max_episode_steps: int
+    mode_kwargs: dict = field(default_factory=dict)
 
 
 def _table() -> dict[str, EnvSpec]:
-    return {f"Arm6RBall{task}{mode}{suffix}-v0": EnvSpec(task, mode, reward, steps)
-            for task in TASKS for mode, steps in MAX_EPISODE_STEPS.items() for suffix, reward in REWARDS.items()}
+    return {f"Arm6RBall{task}{mode}{suffix}-v0": EnvSpec(task, mode, reward, row.steps.get(mode, steps),
+                                                         dict(row.mode_kwargs.get(mode, {})))
+            for task, row in TASKS.items() for mode, steps in MAX_EPISODE_STEPS.items()
+            for suffix, reward in REWARDS.items()}
 
 
 _SPECS = _table()
@@ -75,8 +81,10 @@ def register_envs() -> None:
 
     for env_id, spec in _SPECS.items():
         if env_id not in registry:
-            register(id=env_id, entry_point=ENTRY_POINT, max_episode_steps=spec.max_episode_steps,
-                     kwargs={"task": spec.task, "action_mode": spec.mode, "reward_type": spec.reward})
+            kwargs = {"task": spec.task, "action_mode": spec.mode, "reward_type": spec.reward}
+            if spec.mode_kwargs:
+                kwargs["action_mode_kwargs"] = dict(spec.mode_kwargs)
+            register(id=env_id, entry_point=ENTRY_POINT, max_episode_steps=spec.max_episode_steps, kwargs=kwargs)
 
 
 def markdown_id_table() -> str:
@@ -85,5 +93,5 @@ def markdown_id_table() -> str:
             "|---|---|---|---|"]
     for task, row in TASKS.items():
         for mode, steps in MAX_EPISODE_STEPS.items():
-            rows.append(f"| `Arm6RBall{task}{mode}-v0` | {row.summary} | {mode} | {steps} |")
+            rows.append(f"| `Arm6RBall{task}{mode}-v0` | {row.summary} | {mode} | {row.steps.get(mode, steps)} |")
     return "\n".join(rows)

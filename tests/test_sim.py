@@ -189,3 +189,24 @@ def test_render_is_an_image_of_the_scene(arm, sim):
     img = sim.render(160, 120)
     assert img.shape == (120, 160, 3) and img.dtype == np.uint8
     assert img.std() > 10, "rendered image is not blank"
+
+
+def test_the_contact_meter_sees_the_arm_touch_a_body_and_nothing_else(arm):
+    """A fixed box around the hand is touched every physics step, first by a link of the hand
+    or fingers (the simulator's own link index), with a positive impulse; moved away from the
+    arm, it is touched by nothing, while the ball on the floor is never watched."""
+    with Simulator(arm) as sim:
+        q = arm.ik_closest(arm.pose(0.45, 0.0, 0.2, np.pi, 0, 0), np.zeros(6))
+        sim.reset(q)
+        hand = sim.scene.hand_pose()[:3, 3]
+        box = sim.scene.add_box([0.05, 0.05, 0.05], hand)
+        meter = sim.watch_contacts(box)
+        sim.hold(0.1)
+        n = int(round(0.1 / sim.physics_dt))
+        assert meter.steps == n and meter.impulse > 0
+        hand_links = {sim.scene.hand_link, *sim.scene.finger_ids, sim.scene.link_ids[-1]}
+        assert meter.first_link in hand_links
+        sim.scene.place(box, [1.5, 1.5, 0.5])
+        meter.reset()
+        sim.hold(0.1)
+        assert meter.read() == {"contact_steps": 0, "contact_first_link": -2, "contact_impulse": 0.0}

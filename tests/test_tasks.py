@@ -10,7 +10,7 @@ from gymnasium.utils.env_checker import check_env
 
 import arm6r_gym  # noqa: F401
 from arm6r_gym.envs.observation import ROBOT_FIELDS, ObsField
-from arm6r_gym.envs.registry import ENTRY_POINT, ENV_IDS, MAX_EPISODE_STEPS, REWARDS, TASKS, markdown_id_table
+from arm6r_gym.envs.registry import ENTRY_POINT, ENV_IDS, MAX_EPISODE_STEPS, REWARDS, TASKS, markdown_id_table, spec_of
 from arm6r_gym.envs.tasks import Task
 
 
@@ -101,11 +101,14 @@ def test_ids_come_from_one_table():
     for env_id in ENV_IDS:
         spec = gym.spec(env_id)
         assert spec.entry_point == ENTRY_POINT
-        assert spec.max_episode_steps == MAX_EPISODE_STEPS[spec.kwargs["action_mode"]]
+        row = spec_of(env_id)
+        assert spec.max_episode_steps == row.max_episode_steps == TASKS[row.task].steps.get(
+            row.mode, MAX_EPISODE_STEPS[row.mode])
+        assert spec.kwargs.get("action_mode_kwargs", {}) == TASKS[row.task].mode_kwargs.get(row.mode, {})
     table = markdown_id_table()
     for task in TASKS:
         for mode in MAX_EPISODE_STEPS:
-            assert f"`Arm6RBall{task}{mode}-v0`" in table
+            assert f"`Arm6RBall{task}{mode}-v0` | {TASKS[task].summary} | {mode} |" in table
 
 
 def test_an_unknown_task_or_task_option_is_refused_by_name():

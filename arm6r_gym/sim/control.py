@@ -17,7 +17,7 @@ from arm6r_gym import checks
 from arm6r_gym.robot import Arm6R
 from arm6r_gym.sim._quiet import pybullet
 from arm6r_gym.sim.camera import Camera, DebugItems
-from arm6r_gym.sim.meter import ExecutionStats, TorqueMeter
+from arm6r_gym.sim.meter import ContactMeter, ExecutionStats, TorqueMeter
 from arm6r_gym.sim.scene import Scene
 from arm6r_gym.trajectory import Trajectory
 
@@ -117,6 +117,7 @@ class Simulator:
         self._q_goal = np.zeros(6)
         self._period_step = 0
         self._callbacks: list[Callable[[], object]] = []
+        self._contacts: list[ContactMeter] = []
         self.time = 0.0
         self.physics_wall = 0.0
 
@@ -171,6 +172,13 @@ class Simulator:
     def gripper_target(self) -> float:
         """The gap (m) the fingers are being driven to."""
         return 2.0 * self._finger_target
+
+    def watch_contacts(self, body: int) -> ContactMeter:
+        """Measure the arm's contacts with ``body`` after every physics step from now on; the
+        returned meter holds them (its ``reset`` starts a new window)."""
+        meter = ContactMeter(body)
+        self._contacts.append(meter)
+        return meter
 
     @contextlib.contextmanager
     def every_control_period(self, callback: Callable[[], object]):
@@ -231,6 +239,7 @@ class Simulator:
         sent = [] if recording else None
         metering = self.metering or recording
         callbacks, phase = self._callbacks, self._period_step
+        contacts, contact_points, dt = self._contacts, self.scene.fast["getContactPoints"], self.physics_dt
         clock = time.perf_counter
         stepping = 0.0
         states = None
@@ -242,6 +251,8 @@ class Simulator:
             step()
             stepping += clock() - t0
             boundary = (k + 1) % substeps == 0
+            for watched in contacts:
+                watched.update(contact_points(body, watched.body), dt)
             if metering:
                 states = states_of(body, joints)
                 _, qd, _, tau = zip(*states)

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["ExecutionStats", "TorqueMeter"]
+__all__ = ["ContactMeter", "ExecutionStats", "TorqueMeter"]
 
 
 @dataclass
@@ -96,3 +96,32 @@ class TorqueMeter:
             self.records = outer
             for i, key in enumerate(("torques", "qd", "setpoints")):
                 out[key] = np.concatenate([r[i] for r in records]) if records else np.zeros((0, 6))
+
+
+class ContactMeter:
+    """Contacts between the arm (any link, the fingers included) and one body, read after
+    every physics step while the simulator watches that body (:meth:`Simulator.watch_contacts`):
+    the physics steps with any contact, the link of the first contact (-1: the base; None: no
+    contact yet) and the impulse, Σ normal force · Δt over the contact points (N·s). ``reset``
+    starts a new window."""
+
+    __slots__ = ("body", "steps", "first_link", "impulse")
+
+    def __init__(self, body: int):
+        self.body = body
+        self.reset()
+
+    def reset(self) -> None:
+        self.steps, self.first_link, self.impulse = 0, None, 0.0
+
+    def update(self, points, dt: float) -> None:
+        """Fold the contact points of one physics step (PyBullet's ``getContactPoints`` rows)."""
+        if points:
+            self.steps += 1
+            if self.first_link is None:
+                self.first_link = int(points[0][3])
+            self.impulse += dt * float(sum(p[9] for p in points))
+
+    def read(self) -> dict:
+        return {"contact_steps": self.steps, "contact_first_link": -2 if self.first_link is None else self.first_link,
+                "contact_impulse": self.impulse}
