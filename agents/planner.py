@@ -20,7 +20,7 @@ from arm6r_gym.envs.robot import top_down_pose
 from arm6r_gym.kinematics import UnreachablePose
 from arm6r_gym.robot import Arm6R
 
-__all__ = ["PRE_GRASP_HEIGHT", "PlannerPolicy", "reference_via_points"]
+__all__ = ["PRE_GRASP_HEIGHT", "TASK_PLANNERS", "PlannerPolicy", "reference_via_points"]
 
 PRE_GRASP_HEIGHT = 0.08      # m above the ball centre
 _HAND, _BALL, _REL = SLICES["hand"], SLICES["ball"], SLICES["ball_from_hand"]
@@ -45,22 +45,41 @@ def reference_via_points(hand, ball, n_points: int = 3) -> tuple[np.ndarray, np.
     return np.array(pts), np.zeros(n_points), np.ones(n_points)
 
 
+#: The reference planner of each task other than the ball grasp (``module:Class``, a subclass
+#: of :class:`PlannerPolicy`), by the task's class name; ``PlannerPolicy(env)`` builds it.
+TASK_PLANNERS: dict[str, str] = {}
+
+
 def _unwrap(env):
-    """(action mode, arm, ball radius) of a gym env, a wrapped one, or a VecEnv."""
+    """(action mode, arm, task) of a gym env, a wrapped one, or a VecEnv."""
     if hasattr(env, "get_attr"):                       # SB3 VecEnv
-        task = env.get_attr("task", [0])[0]
-        return env.get_attr("action_mode", [0])[0], env.get_attr("arm", [0])[0], task.ball_radius
+        return env.get_attr("action_mode", [0])[0], env.get_attr("arm", [0])[0], env.get_attr("task", [0])[0]
     base = env.unwrapped
-    return base.action_mode, base.arm, base.task.ball_radius
+    return base.action_mode, base.arm, base.task
 
 
 class PlannerPolicy:
-    """Scripted reference policy for any arm6r-gym env; SB3's ``predict`` signature."""
+    """Scripted reference policy for any arm6r-gym env; SB3's ``predict`` signature.
+
+    ``PlannerPolicy(env)`` gives the planner of the env's task: this class plans the ball
+    grasp, a task of :data:`TASK_PLANNERS` gets its own subclass."""
+
+    def __new__(cls, env=None, **kwargs):
+        if cls is PlannerPolicy and env is not None:
+            name = type(_unwrap(env)[2]).__name__
+            if name in TASK_PLANNERS:
+                import importlib
+
+                module, _, attr = TASK_PLANNERS[name].partition(":")
+                cls = getattr(importlib.import_module(module), attr)
+        return super().__new__(cls)
 
     def __init__(self, env=None, *, action_mode=None, arm: Arm6R | None = None, ball_radius: float = 0.025):
         """From an env (gym, wrapped or VecEnv), or from an action mode and an arm directly."""
+        self.task = None
         if env is not None:
-            action_mode, arm, ball_radius = _unwrap(env)
+            action_mode, arm, self.task = _unwrap(env)
+            ball_radius = self.task.ball_radius
         if action_mode is None or arm is None:
             raise ValueError("PlannerPolicy needs an env, or both action_mode= and arm=")
         self.mode, self.arm, self.ball_radius = action_mode, arm, ball_radius
