@@ -87,11 +87,13 @@ def register_envs() -> None:
             register(id=env_id, entry_point=ENTRY_POINT, max_episode_steps=spec.max_episode_steps, kwargs=kwargs)
 
 
-def markdown_id_table() -> str:
-    """The id table of the README and the docs pages: one row per task and mode, both rewards."""
+def markdown_id_table(task: str | None = None) -> str:
+    """The id table of the docs pages: one row per task (or only ``task``) and mode, both rewards."""
     rows = ["| id (sparse reward; `…Dense-v0` for the dense one) | task | action | decisions per episode |",
             "|---|---|---|---|"]
-    for task, row in TASKS.items():
+    for name, row in TASKS.items():
+        if task is not None and name != task:
+            continue
         for mode, steps in MAX_EPISODE_STEPS.items():
-            rows.append(f"| `Arm6RBall{task}{mode}-v0` | {row.summary} | {mode} | {row.steps.get(mode, steps)} |")
+            rows.append(f"| `Arm6RBall{name}{mode}-v0` | {row.summary} | {mode} | {row.steps.get(mode, steps)} |")
     return "\n".join(rows)
