@@ -22,25 +22,24 @@ defaults: &defaults
 her: &her
   her: {n_sampled_goal: 4, goal_selection_strategy: future}
 
-# Every mode (issue 12): planner episodes in the replay buffer before learning (exploration
-# seldom finds a grasp alone; 20 here, ViaPoint overrides it with 300 below), and an entropy
-# target of -2 per action dimension (SB3's default, -1, leaves the via-points' spread wider
-# than the 3 cm the task needs). (The anchor's name is historical: every mode below uses it.)
+# Every mode: planner episodes in the replay buffer before learning (exploration seldom finds
+# a grasp alone; 20 here, ViaPoint overrides it with 300 below), and an entropy target of -2
+# per action dimension (SB3's default, -1, leaves the via-points' spread wider than the 3 cm
+# the task needs). Every mode below uses this anchor, not ViaPoint alone.
 viapoint: &viapoint
   demos: 20
   target_entropy: -10.0
 
-# ViaPoint takes 300 planner episodes (~900 transitions, ~20 s of the run's budget): with
-# 20, 3 of the 10 runs of configs/sweeps/viapoint_reliable.yml ended below 90%
-# (results/sweeps/viapoint_reliable, README "Learning that holds on every seed").
+# ViaPoint takes 300 planner episodes: with 20 some seeds end below 90%
+# (docs/results.md#learning-that-holds-on-every-seed).
 Arm6RBallGraspViaPoint-v0:
   <<: [*defaults, *her, *viapoint]
   demos: 300
 Arm6RBallGraspViaPointDense-v0:
   <<: [*defaults, *viapoint]
   demos: 300
-# The other modes take the same two changes for the study (issue 12): 20 planner episodes,
-# an entropy target of -2 per action dimension (ViaSequence 15, JointDelta 7, EEDelta 5).
+# The other modes take the same two changes: 20 planner episodes, an entropy target of -2 per
+# action dimension (ViaSequence 15, JointDelta 7, EEDelta 5).
 Arm6RBallGraspViaSequence-v0:          # sparse + HER like every sparse mode (the study's rule)
   <<: [*defaults, *her, *viapoint]
   gamma: 0.0           # one decision per episode: a contextual bandit
