@@ -39,6 +39,9 @@ class TaskRow:
 TASKS: dict[str, TaskRow] = {
     "Grasp": TaskRow("arm6r_gym.envs.tasks.grasp:BallGraspTask",
                      "grasp the ball from the floor and lift it 0.10 m"),
+    "Place": TaskRow("arm6r_gym.envs.tasks.place:BallPlaceTask",
+                     "grasp the ball and bring it to a goal on the floor or up to 0.25 m in the air",
+                     mode_kwargs={"ViaSequence": {"place_points": 2}}),
 }
 #: The action modes and the time limit of each, in agent decisions.
 MAX_EPISODE_STEPS: dict[str, int] = {"ViaPoint": 10, "ViaSequence": 1, "EEDelta": 100, "JointDelta": 100}
