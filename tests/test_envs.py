@@ -50,7 +50,9 @@ def _digest(rollout) -> str:
 
 
 def test_every_mode_and_reward_is_registered():
-    assert len(ENV_IDS) == 8
+    from arm6r_gym.envs.registry import TASKS
+
+    assert len(ENV_IDS) == 8 * len(TASKS)
     for mode in MODES:
         assert f"Arm6RBallGrasp{mode}-v0" in ENV_IDS and f"Arm6RBallGrasp{mode}Dense-v0" in ENV_IDS
     assert gym.spec("Arm6RBallGraspViaPoint-v0").max_episode_steps == 10

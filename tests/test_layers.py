@@ -60,7 +60,9 @@ def test_import_arm6r_gym_registers_every_id_and_making_them_loads_no_torch(orde
             " 'sb3': 'stable_baselines3' in sys.modules}))")
     r = _python(code)
     assert r.returncode == 0, r.stderr
-    assert json.loads(r.stdout) == {"ids": 8, "torch": False, "sb3": False}
+    from arm6r_gym.envs.registry import ENV_IDS
+
+    assert json.loads(r.stdout) == {"ids": len(ENV_IDS), "torch": False, "sb3": False}
 
 
 def test_only_sim_calls_pybullet():
@@ -140,4 +142,7 @@ def test_a_core_install_runs_every_env_without_the_learning_stack(tmp_path):
             " 'sb3': importlib.util.find_spec('stable_baselines3') is not None}))")
     run = subprocess.run([str(python), "-c", code], capture_output=True, text=True, cwd=tmp_path, timeout=900)
     assert run.returncode == 0, run.stderr[-3000:]
-    assert json.loads(run.stdout.strip().splitlines()[-1]) == {"steps": 80, "torch": False, "sb3": False}
+    from arm6r_gym.envs.registry import ENV_IDS
+
+    assert json.loads(run.stdout.strip().splitlines()[-1]) == {"steps": 10 * len(ENV_IDS), "torch": False,
+                                                               "sb3": False}

@@ -32,41 +32,67 @@ viapoint: &viapoint
 
 # ViaPoint takes 300 planner episodes: with 20 some seeds end below 90%
 # (docs/results.md#learning-that-holds-on-every-seed).
-Arm6RBallGraspViaPoint-v0:
+Arm6RBallGraspViaPoint-v0: &grasp_viapoint
   <<: [*defaults, *her, *viapoint]
   demos: 300
-Arm6RBallGraspViaPointDense-v0:
+Arm6RBallGraspViaPointDense-v0: &grasp_viapointdense
   <<: [*defaults, *viapoint]
   demos: 300
 # The other modes take the same two changes: 20 planner episodes, an entropy target of -2 per
 # action dimension (ViaSequence 15, JointDelta 7, EEDelta 5).
-Arm6RBallGraspViaSequence-v0:          # sparse + HER like every sparse mode (the study's rule)
+Arm6RBallGraspViaSequence-v0: &grasp_viasequence          # sparse + HER like every sparse mode (the study's rule)
   <<: [*defaults, *her, *viapoint]
   gamma: 0.0           # one decision per episode: a contextual bandit
   target_entropy: -30.0
-Arm6RBallGraspViaSequenceDense-v0:
+Arm6RBallGraspViaSequenceDense-v0: &grasp_viasequencedense
   <<: [*defaults, *viapoint]
   gamma: 0.0
   target_entropy: -30.0
-Arm6RBallGraspEEDelta-v0:
+Arm6RBallGraspEEDelta-v0: &grasp_eedelta
   <<: [*defaults, *her, *viapoint]
   gamma: 0.95
   n_timesteps: 300000
   eval_freq: 10000
-Arm6RBallGraspEEDeltaDense-v0:
+Arm6RBallGraspEEDeltaDense-v0: &grasp_eedeltadense
   <<: [*defaults, *viapoint]
   gamma: 0.95
   n_timesteps: 300000
   eval_freq: 10000
-Arm6RBallGraspJointDelta-v0:
+Arm6RBallGraspJointDelta-v0: &grasp_jointdelta
   <<: [*defaults, *her, *viapoint]
   gamma: 0.95
   n_timesteps: 300000
   eval_freq: 10000
   target_entropy: -14.0
-Arm6RBallGraspJointDeltaDense-v0:
+Arm6RBallGraspJointDeltaDense-v0: &grasp_jointdeltadense
   <<: [*defaults, *viapoint]
   gamma: 0.95
   n_timesteps: 300000
   eval_freq: 10000
   target_entropy: -14.0
+
+# The other tasks start from the grasp's hyperparameters of the same mode and reward.
+Arm6RBallPlaceViaPoint-v0: *grasp_viapoint
+Arm6RBallPlaceViaPointDense-v0: *grasp_viapointdense
+Arm6RBallPlaceViaSequence-v0: *grasp_viasequence
+Arm6RBallPlaceViaSequenceDense-v0: *grasp_viasequencedense
+Arm6RBallPlaceEEDelta-v0: *grasp_eedelta
+Arm6RBallPlaceEEDeltaDense-v0: *grasp_eedeltadense
+Arm6RBallPlaceJointDelta-v0: *grasp_jointdelta
+Arm6RBallPlaceJointDeltaDense-v0: *grasp_jointdeltadense
+Arm6RBallOverWallViaPoint-v0: *grasp_viapoint
+Arm6RBallOverWallViaPointDense-v0: *grasp_viapointdense
+Arm6RBallOverWallViaSequence-v0: *grasp_viasequence
+Arm6RBallOverWallViaSequenceDense-v0: *grasp_viasequencedense
+Arm6RBallOverWallEEDelta-v0: *grasp_eedelta
+Arm6RBallOverWallEEDeltaDense-v0: *grasp_eedeltadense
+Arm6RBallOverWallJointDelta-v0: *grasp_jointdelta
+Arm6RBallOverWallJointDeltaDense-v0: *grasp_jointdeltadense
+Arm6RBallInterceptViaPoint-v0: *grasp_viapoint
+Arm6RBallInterceptViaPointDense-v0: *grasp_viapointdense
+Arm6RBallInterceptViaSequence-v0: *grasp_viasequence
+Arm6RBallInterceptViaSequenceDense-v0: *grasp_viasequencedense
+Arm6RBallInterceptEEDelta-v0: *grasp_eedelta
+Arm6RBallInterceptEEDeltaDense-v0: *grasp_eedeltadense
+Arm6RBallInterceptJointDelta-v0: *grasp_jointdelta
+Arm6RBallInterceptJointDeltaDense-v0: *grasp_jointdeltadense

@@ -114,3 +114,115 @@ Arm6RBallGraspJointDeltaDense-v0:
   policy: MultiInputPolicy
   policy_kwargs:
     net_arch: [128, 128]
+Arm6RBallPlaceViaPoint-v0:
+  batch_size: 128
+  clip_range: 0.2
+  ent_coef: 0.0
+  gae_lambda: 0.95
+  gamma: 0.95
+  learning_rate: 0.0003
+  n_envs: 2
+  n_epochs: 10
+  n_steps: 512
+  n_timesteps: 200000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [128, 128]
+Arm6RBallPlaceViaPointDense-v0:
+  batch_size: 128
+  clip_range: 0.2
+  ent_coef: 0.0
+  gae_lambda: 0.95
+  gamma: 0.95
+  learning_rate: 0.0003
+  n_envs: 2
+  n_epochs: 10
+  n_steps: 512
+  n_timesteps: 200000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [128, 128]
+Arm6RBallPlaceViaSequence-v0:
+  batch_size: 128
+  clip_range: 0.2
+  ent_coef: 0.0
+  gae_lambda: 0.95
+  gamma: 0.0
+  learning_rate: 0.0003
+  n_envs: 2
+  n_epochs: 10
+  n_steps: 512
+  n_timesteps: 200000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [128, 128]
+Arm6RBallPlaceViaSequenceDense-v0:
+  batch_size: 128
+  clip_range: 0.2
+  ent_coef: 0.0
+  gae_lambda: 0.95
+  gamma: 0.0
+  learning_rate: 0.0003
+  n_envs: 2
+  n_epochs: 10
+  n_steps: 512
+  n_timesteps: 200000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [128, 128]
+Arm6RBallPlaceEEDelta-v0:
+  batch_size: 128
+  clip_range: 0.2
+  ent_coef: 0.0
+  gae_lambda: 0.95
+  gamma: 0.95
+  learning_rate: 0.0003
+  n_envs: 2
+  n_epochs: 10
+  n_steps: 512
+  n_timesteps: 200000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [128, 128]
+Arm6RBallPlaceEEDeltaDense-v0:
+  batch_size: 128
+  clip_range: 0.2
+  ent_coef: 0.0
+  gae_lambda: 0.95
+  gamma: 0.95
+  learning_rate: 0.0003
+  n_envs: 2
+  n_epochs: 10
+  n_steps: 512
+  n_timesteps: 200000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [128, 128]
+Arm6RBallPlaceJointDelta-v0:
+  batch_size: 128
+  clip_range: 0.2
+  ent_coef: 0.0
+  gae_lambda: 0.95
+  gamma: 0.95
+  learning_rate: 0.0003
+  n_envs: 2
+  n_epochs: 10
+  n_steps: 512
+  n_timesteps: 200000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [128, 128]
+Arm6RBallPlaceJointDeltaDense-v0:
+  batch_size: 128
+  clip_range: 0.2
+  ent_coef: 0.0
+  gae_lambda: 0.95
+  gamma: 0.95
+  learning_rate: 0.0003
+  n_envs: 2
+  n_epochs: 10
+  n_steps: 512
+  n_timesteps: 200000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [128, 128]
