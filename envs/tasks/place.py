@@ -20,7 +20,7 @@ from arm6r_gym.envs.observation import BALL_FIELDS
 from arm6r_gym.envs.tasks import Task, info_field
 from arm6r_gym.envs.tasks.grasp import BALL, PRE_GRASP_CLEARANCE, BallSpec, SpawnRegion
 
-__all__ = ["CARRY_HEIGHT", "FLOOR_BAND", "BallPlaceTask"]
+__all__ = ["CARRY_HEIGHT", "FLOOR_BAND", "MAX_AIR_HEIGHT", "BallPlaceTask"]
 
 #: How high above its resting height the ball is carried between the start and the goal (m):
 #: the grasp's lift, which :meth:`BallPlaceTask.check_reachable` proves over both regions.
@@ -30,6 +30,9 @@ CARRY_HEIGHT = 0.10
 #: a ball in the hand just above the floor count as floor goals: both sides of the rule read
 #: only the goal's height, so it holds for any goal HER substitutes.
 FLOOR_BAND = 0.02
+#: The highest an air goal may lie above the ball's resting height (m): the hand holds the
+#: ball at its centre, and the via-point modes' workspace box (and EEDelta's) ends at 0.30 m.
+MAX_AIR_HEIGHT = 0.25
 #: How many floor goals are drawn at most before one lies far enough from the start; the
 #: region is checked at make time to leave a tenth of its area free of every start, so a
 #: reset needing more is a bug, not bad luck.
@@ -94,10 +97,12 @@ class BallPlaceTask(Task):
                                                      low=0, high=1)
         if not isinstance(air_height, (tuple, list)) or len(air_height) != 2:
             raise TypeError(f"air_height must be (low, high) in m, got {air_height!r}")
-        # an air goal lower than the threshold would be met by the ball lying under it
-        low = checks.number("air_height[0]", air_height[0], low=max(thr, FLOOR_BAND), high=0.5, low_open=True,
-                            unit=" m (above distance_threshold and the floor band)")
-        high = checks.number("air_height[1]", air_height[1], low=low, high=0.5, unit=" m (at least air_height[0])")
+        # an air goal lower than the threshold would be met by the ball lying under it; one
+        # higher than MAX_AIR_HEIGHT would put the hand above the via-point modes' workspace box
+        low = checks.number("air_height[0]", air_height[0], low=max(thr, FLOOR_BAND), high=MAX_AIR_HEIGHT,
+                            low_open=True, unit=" m (above distance_threshold and the floor band)")
+        high = checks.number("air_height[1]", air_height[1], low=low, high=MAX_AIR_HEIGHT,
+                             unit=" m (at least air_height[0])")
         self.air_height = (low, high)
         self.floor_min_distance = checks.number("floor_min_distance", floor_min_distance, low=thr, high=1.0,
                                                 low_open=True, unit=" m (above distance_threshold)")
@@ -145,16 +150,16 @@ class BallPlaceTask(Task):
         highest air goal, and at the carry height above them (the way in and out)."""
         r = self.ball_radius
         lo, hi = self.air_height
-        checks_ = [("spawn region", self.spawn, r, "grasp"),
+        asked = [("spawn region", self.spawn, r, "grasp"),
                    ("spawn region", self.spawn, r + PRE_GRASP_CLEARANCE, "pre-grasp"),
                    ("spawn region", self.spawn, r + CARRY_HEIGHT, "lift")]
         if self.goal_in_air_probability < 1.0:
-            checks_.append(("goal region", self.goal_region, r, "floor goal"))
-        checks_.append(("goal region", self.goal_region, r + CARRY_HEIGHT, "carry"))
+            asked.append(("goal region", self.goal_region, r, "floor goal"))
+        asked.append(("goal region", self.goal_region, r + CARRY_HEIGHT, "carry"))
         if self.goal_in_air_probability > 0.0:
-            checks_ += [("goal region", self.goal_region, r + h, "air goal") for h in (lo, 0.5 * (lo + hi), hi)]
+            asked += [("goal region", self.goal_region, r + h, "air goal") for h in (lo, 0.5 * (lo + hi), hi)]
         option = {"spawn region": "spawn", "goal region": "goal_region"}
-        for region_name, region, z, what in checks_:
+        for region_name, region, z, what in asked:
             points = region.grid(9, 9, z)
             for yaw in (-np.pi, 0.0, np.pi / 2):
                 T = arm.pose(points[:, 0], points[:, 1], points[:, 2], np.pi, 0.0, yaw)
