@@ -123,22 +123,25 @@ class Scene:
         return body
 
     def add_box(self, half_extents, position, color=(0.5, 0.5, 0.55, 1.0), *, mass: float = 0.0,
-                lateral_friction: float = 1.0) -> int:
-        """A box of ``half_extents`` (3,) m centred at ``position`` (m), fixed when ``mass`` is 0;
+                lateral_friction: float = 1.0, orientation=None) -> int:
+        """A box of ``half_extents`` (3,) m centred at ``position`` (m), fixed when ``mass`` is 0,
+        turned by ``orientation`` (a quaternion x, y, z, w; None: upright, its axes the world's);
         returns its body id."""
         c = self.client
         with self.no_rendering():
             col = c.createCollisionShape(pybullet.GEOM_BOX, halfExtents=list(map(float, half_extents)))
             vis = c.createVisualShape(pybullet.GEOM_BOX, halfExtents=list(map(float, half_extents)),
                                       rgbaColor=list(color))
-            body = c.createMultiBody(mass, col, vis, basePosition=list(map(float, position)))
+            body = c.createMultiBody(mass, col, vis, basePosition=list(map(float, position)),
+                                     baseOrientation=_quaternion(orientation))
             c.changeDynamics(body, -1, lateralFriction=lateral_friction)
         self.changed()
         return body
 
-    def place(self, body: int, position, velocity=(0.0, 0.0, 0.0)) -> None:
-        """Put ``body`` at ``position`` (m), upright, moving at ``velocity`` (m/s), not turning."""
-        self.client.resetBasePositionAndOrientation(body, list(map(float, position)), [0, 0, 0, 1])
+    def place(self, body: int, position, velocity=(0.0, 0.0, 0.0), orientation=None) -> None:
+        """Put ``body`` at ``position`` (m), moving at ``velocity`` (m/s), not turning, upright or
+        turned by ``orientation`` (a quaternion x, y, z, w)."""
+        self.client.resetBasePositionAndOrientation(body, list(map(float, position)), _quaternion(orientation))
         self.client.resetBaseVelocity(body, list(map(float, velocity)), [0, 0, 0])
         self.changed()
 
@@ -241,3 +244,15 @@ class Scene:
     def close(self) -> None:
         with contextlib.suppress(pybullet.error):
             self.client.disconnect()
+
+
+def _quaternion(orientation) -> list[float]:
+    """A unit quaternion (x, y, z, w) as PyBullet takes it; None is the identity."""
+    if orientation is None:
+        return [0.0, 0.0, 0.0, 1.0]
+    q = np.asarray(orientation, dtype=float).reshape(-1)
+    norm = float(np.linalg.norm(q)) if q.shape == (4,) else 0.0
+    if not (np.isfinite(norm) and norm > 0.0):
+        raise ValueError(f"orientation must be a quaternion (x, y, z, w) of finite numbers, not all 0, "
+                         f"got {orientation!r}")
+    return (q / norm).tolist()
