@@ -48,6 +48,7 @@ def reference_via_points(hand, ball, n_points: int = 3) -> tuple[np.ndarray, np.
 #: The reference planner of each task other than the ball grasp (``module:Class``, a subclass
 #: of :class:`PlannerPolicy`), by the task's class name; ``PlannerPolicy(env)`` builds it.
 TASK_PLANNERS: dict[str, str] = {"BallPlaceTask": "arm6r_gym.agents.place_planner:PlacePlanner",
+                                 "BallInterceptTask": "arm6r_gym.agents.intercept_planner:InterceptPlanner",
                                  "BallOverWallTask": "arm6r_gym.agents.wall_planner:OverWallPlanner"}
 
 

@@ -45,6 +45,9 @@ TASKS: dict[str, TaskRow] = {
     "Place": TaskRow("arm6r_gym.envs.tasks.place:BallPlaceTask",
                      "grasp the ball and bring it to a goal on the floor or up to 0.25 m in the air",
                      mode_kwargs={"ViaSequence": {"place_points": 2}}),
+    "Intercept": TaskRow("arm6r_gym.envs.tasks.intercept:BallInterceptTask",
+                         "grasp the ball while it rolls across the floor and lift it 0.10 m",
+                         steps={"ViaPoint": 5}, mode_kwargs={"ViaPoint": {"variable_duration": True}}),
 }
 #: The action modes and the time limit of each, in agent decisions.
 MAX_EPISODE_STEPS: dict[str, int] = {"ViaPoint": 10, "ViaSequence": 1, "EEDelta": 100, "JointDelta": 100}

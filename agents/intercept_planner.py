@@ -1,0 +1,215 @@
+"""The reference planner of the ball intercept (no learning): the same IK and trajectory
+planner as the grasp's, with the ball's path predicted by the task's roll model and the grasp
+timed to it.
+
+The hand waits for the ball: it stands over the ball's path, fingers open on either side of
+it (the closing axis across the path, so the ball rolls into the gap between the pads and
+under the palm), and closes when the ball will be between the pads.
+
+* ViaPoint: pre-grasp over the catch point; then down to it and close, the segment's duration
+  chosen so that the fingers close when the ball gets there (``variable_duration``); then up
+  to the goal.
+* ViaSequence: the one decision at reset: via-point 1, the pre-grasp and the catch point with
+  segment durations that sum to the ball's arrival; the mode closes and lifts.
+* EEDelta / JointDelta: a closed loop of small steps: over the path, down across it ahead of
+  the ball, close when the ball is a closing time away, lift to the goal.
+
+Like the grasp's planner it reads the observation alone (no memory), so it runs on the batched
+observations of a VecEnv. :class:`MotionIgnoringPlanner` is the grasp's planner unchanged: it
+goes to where the ball is at each decision.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from arm6r_gym.agents.planner import PRE_GRASP_HEIGHT, PlannerPolicy, _cylindrical_step
+from arm6r_gym.envs.actions import EEDelta, JointDelta, ViaPoint, ViaSequence
+from arm6r_gym.envs.observation import SLICES
+from arm6r_gym.envs.robot import top_down_pose
+from arm6r_gym.envs.tasks.intercept import ROLL, RollModel
+from arm6r_gym.kinematics import UnreachablePose
+
+__all__ = ["APPROACH_TIME", "CLOSE_LEAD", "InterceptPlanner", "MotionIgnoringPlanner"]
+
+_HAND, _BALL, _VEL, _REL = SLICES["hand"], SLICES["ball"], SLICES["ball_velocity"], SLICES["ball_from_hand"]
+_HAND_X = SLICES["hand_x"]
+_OPENING = SLICES["opening"].start
+#: How long before the ball is between the pads the fingers are told to close (s): the time
+#: they take to close from fully open onto the ball.
+CLOSE_LEAD = 0.07
+#: The ViaPoint move from wherever the hand is to the pre-grasp over the catch point (s).
+APPROACH_TIME = 0.8
+#: ViaPoint's hold after a motion, before the gripper acts (s): ViaPoint's default ``settle``.
+_SETTLE = 0.1
+#: How far (rad) the wrist joint q6 should stay from its stops at the catch.
+_Q6_MARGIN = 0.35
+#: How far (rad) the hand may still have to turn when it goes down across the path.
+_DESCENT_TURN = 0.3
+#: Below this speed (m/s) the ball counts as still.
+_STILL = 0.01
+
+
+class MotionIgnoringPlanner(PlannerPolicy):
+    """The grasp's reference planner, which plans to where the ball is at each decision: the
+    baseline that shows what ignoring the ball's motion costs."""
+
+
+class InterceptPlanner(PlannerPolicy):
+    """Predicts the rolling ball's path and times the grasp to it (see the module docstring)."""
+
+    def __init__(self, env=None, *, action_mode=None, arm=None, ball_radius: float = 0.025,
+                 roll: RollModel = ROLL, close_lead: float = CLOSE_LEAD):
+        super().__init__(env, action_mode=action_mode, arm=arm, ball_radius=ball_radius)
+        self.roll = getattr(self.task, "roll", roll) if self.task is not None else roll
+        self.close_lead = close_lead
+
+    # ------------------------------------------------------------------ the path
+    def _heading(self, o: np.ndarray) -> tuple[np.ndarray, float]:
+        """The ball's unit heading on the floor (3,) and its speed (m/s)."""
+        v = np.array([o[_VEL][0], o[_VEL][1], 0.0])
+        speed = float(np.linalg.norm(v))
+        return (v / speed if speed > 1e-9 else np.zeros(3)), speed
+
+    def _yaw(self, o: np.ndarray, catch: np.ndarray, heading: np.ndarray) -> tuple[float, float]:
+        """The hand's yaw at the catch point that puts the closing axis across the path (x_H
+        along it), and the turn (rad) from the hand's yaw now that gets there with the wrist
+        joint q6 moving inside its limits. Of the two yaws that do (the gripper is
+        symmetric), the one that leaves q6 at least ``_Q6_MARGIN`` from its stops and turns
+        less."""
+        q = o[:6]
+        lo, hi = self.arm.limits[5]
+        best = None
+        for yaw in (math.atan2(heading[1], heading[0]), math.atan2(-heading[1], -heading[0])):
+            try:
+                q_t = self.arm.ik_closest(top_down_pose(catch, yaw), q)
+            except UnreachablePose:
+                continue
+            # yaw = q1 - q6 + const for a hand pointing down: the turn that q6 makes without a wrap
+            turn = float((q_t[0] - q[0]) - (q_t[5] - q[5]))
+            margin = min(q_t[5] - lo, hi - q_t[5])
+            key = (margin < _Q6_MARGIN, abs(turn))
+            if best is None or key < best[0]:
+                best = (key, yaw, turn)
+        if best is None:
+            yaw = math.atan2(heading[1], heading[0])
+            return yaw, 0.0
+        return best[1], best[2]
+
+    def _foot(self, o: np.ndarray, goal: np.ndarray) -> np.ndarray:
+        """The catch point: the foot of the goal on the ball's path, on the floor."""
+        heading, _ = self._heading(o)
+        ball = o[_BALL]
+        ahead = float(np.dot(goal[:2] - ball[:2], heading[:2]))
+        return np.array([*(ball[:2] + ahead * heading[:2]), self.ball_radius])
+
+    # ------------------------------------------------------------------ acting
+    def _act(self, o: np.ndarray, goal: np.ndarray) -> np.ndarray:
+        heading, speed = self._heading(o)
+        if speed < _STILL or self._phase(o) == "lift":
+            return super()._act(o, goal)                     # held, or a ball at rest: the grasp's plan
+        mode = self.mode
+        if isinstance(mode, ViaSequence):
+            return self._intercept_sequence(o, goal, heading)
+        if isinstance(mode, ViaPoint):
+            return self._intercept_via_point(o, goal, heading)
+        if isinstance(mode, (EEDelta, JointDelta)):
+            return self._intercept_steps(o, goal, heading, speed)
+        raise TypeError(f"no reference policy for action mode {type(mode).__name__}")
+
+    def _via_point_action(self, target, yaw: float, close: bool, duration: float) -> np.ndarray:
+        mode: ViaPoint = self.mode
+        if mode.frame != "world" or mode.orientation != "top_down":
+            raise ValueError("the intercept planner needs ViaPoint frame='world', orientation='top_down'")
+        return mode.encode(target, yaw, close, duration)
+
+    def _segment(self, seconds: float) -> float:
+        """A ViaPoint duration that runs ``seconds`` in whole physics steps (the simulator runs a
+        segment for the next whole step), so the gripper's moment is where it was planned."""
+        mode: ViaPoint = self.mode
+        if not mode.variable_duration:
+            return mode.duration
+        return float(np.clip(seconds, mode.DURATIONS.low, mode.DURATIONS.high))
+
+    def _intercept_via_point(self, o, goal, heading) -> np.ndarray:
+        mode: ViaPoint = self.mode
+        ball, hand = o[_BALL], o[_HAND]
+        catch = self._foot(o, goal)
+        yaw, _ = self._yaw(o, catch, heading)
+        pre = catch + np.array([0.0, 0.0, PRE_GRASP_HEIGHT])
+        settle = getattr(mode, "settle", _SETTLE)
+        hovering = (np.linalg.norm(hand[:2] - catch[:2]) < 0.015 and abs(hand[2] - pre[2]) < 0.02
+                    and o[_OPENING] > 2 * self.ball_radius + 0.01)
+        if hovering:
+            arrival = self.roll.arrival(ball, o[_VEL], catch)
+            down = arrival - self.close_lead - settle
+            if down >= mode.DURATIONS.low or not mode.variable_duration:
+                if down > mode.DURATIONS.high:                 # early: wait over the path
+                    wait = min(mode.DURATIONS.high, down - settle - mode.DURATIONS.low)
+                    return self._via_point_action(pre, yaw, False, max(wait, mode.DURATIONS.low))
+                return self._via_point_action(catch, yaw, True, self._segment(down))
+        return self._via_point_action(pre, yaw, False, self._segment(APPROACH_TIME))
+
+    def _intercept_sequence(self, o, goal, heading) -> np.ndarray:
+        mode: ViaSequence = self.mode
+        ball, hand = o[_BALL], o[_HAND]
+        catch = self._foot(o, goal)
+        yaw, _ = self._yaw(o, catch, heading)
+        # the one decision comes at reset, where the ball has just been set off (it slides first)
+        arrival = self.roll.arrival(ball, o[_VEL], catch, placed=True)
+        total = arrival - self.close_lead - _SETTLE
+        k = mode.n_points
+        lo, hi = mode.DURATIONS.low, mode.DURATIONS.high
+        pre = catch + np.array([0.0, 0.0, PRE_GRASP_HEIGHT])
+        if k == 1:
+            points, durations = [catch], [total]
+        else:
+            mid = 0.5 * (hand + pre)
+            mid[2] = max(hand[2], pre[2])
+            points = ([mid] + [pre] * (k - 2) + [catch])[:k]
+            last = lo
+            durations = [(total - last) / (k - 1)] * (k - 1) + [last]
+        durations = np.clip(durations, lo, hi)
+        return mode.encode(np.array(points), np.full(k, yaw), durations)
+
+    def _intercept_steps(self, o, goal, heading, speed) -> np.ndarray:
+        """One control period of the closed loop: over the path, down across it, close when
+        the ball is the closing time away from the pads, hold the hand on the catch point."""
+        mode = self.mode
+        ball, hand = o[_BALL], o[_HAND]
+        catch = self._foot(o, goal)
+        _, turn = self._yaw(o, catch, heading)
+        # a finger turned up to _DESCENT_TURN off the path's normal still clears the ball
+        aligned = abs(turn) < _DESCENT_TURN
+        over = np.linalg.norm(hand[:2] - catch[:2]) < 0.01
+        target = catch + np.array([0.0, 0.0, PRE_GRASP_HEIGHT])
+        if over and aligned:
+            target = catch                                   # down across the path, ahead of the ball
+        arrival = self.roll.arrival(ball, o[_VEL], hand)
+        low = hand[2] < catch[2] + 0.01
+        close = low and arrival <= self.close_lead + 0.5 * self._period()
+        if isinstance(mode, EEDelta):
+            step = np.clip(_cylindrical_step(hand, target, mode.max_step) / mode.max_step, -1, 1)
+            return np.array([*step, np.clip(turn / mode.max_yaw_step, -1, 1), 1.0 if close else -1.0],
+                            dtype=np.float32)
+        return self._joint_step(o, target, turn, close)
+
+    def _period(self) -> float:
+        """The control period (s), from the arm's task world where known."""
+        sim = getattr(self.task, "sim", None)
+        return float(getattr(sim, "control_period", 0.05))
+
+    def _joint_step(self, o, target, turn: float, close: bool) -> np.ndarray:
+        mode: JointDelta = self.mode
+        q, hand = o[:6], o[_HAND]
+        yaw_now = math.atan2(o[_HAND_X][1], o[_HAND_X][0])
+        step = _cylindrical_step(hand, target, 0.02)
+        dq = np.zeros(6)
+        try:
+            q_t = self.arm.ik_closest(top_down_pose(hand + step, yaw_now + float(np.clip(turn, -0.1, 0.1))), q)
+            dq = np.clip((q_t - q) / mode.max_step, -1, 1)
+        except UnreachablePose:
+            pass
+        return np.array([*dq, 1.0 if close else -1.0], dtype=np.float32)
