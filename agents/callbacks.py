@@ -5,9 +5,13 @@ survives kills, full disks and resumes (see :mod:`arm6r_gym.agents.run_folder`).
   temporary name and renamed; the buffer first, so a checkpoint's model never exists
   without its buffer; older buffers pruned (they are the bulk of a run folder).
 * :class:`ResumableEval`: SB3's ``EvalCallback`` that appends to an existing
-  ``evaluations.npz``, keeps the best score found before a resume, and writes both the
-  evaluations and ``best_model.zip`` atomically.
+  ``evaluations.npz``, keeps the best score found before a resume (``best_mean_reward`` in
+  the file, so a resume that drops later evaluations keeps the bar of ``best_model.zip``),
+  and writes both the evaluations and ``best_model.zip`` atomically.
 * :class:`AppendingCSV`: SB3's CSV writer that continues an existing ``progress.csv``.
+* :class:`ResumingTensorBoard`: SB3's TensorBoard writer; on a resume it purges the events
+  past the checkpoint's step (TensorBoard's ``purge_step``).
+* :class:`StopOnSignal`: end ``learn`` at the next step once SIGINT or SIGTERM came.
 * :class:`StderrTable`: SB3's console table, on stderr, at most once every N steps.
 * :class:`WallClockLimit`: stop after a wall-time budget.
 * :class:`StderrProgress`: a progress bar on stderr.
@@ -23,12 +27,13 @@ from pathlib import Path
 
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
-from stable_baselines3.common.logger import CSVOutputFormat, HumanOutputFormat, KVWriter
+from stable_baselines3.common.logger import CSVOutputFormat, HumanOutputFormat, KVWriter, TensorBoardOutputFormat
 
 from arm6r_gym.files import atomic_path
 
-__all__ = ["AppendingCSV", "AtomicCheckpoint", "ResumableEval", "StderrProgress", "StderrTable", "WallClockLimit",
-           "checkpoint_steps", "list_checkpoints"]
+__all__ = ["AppendingCSV", "AtomicCheckpoint", "ResumableEval", "ResumingTensorBoard", "StderrProgress",
+           "StderrTable", "StopOnSignal", "WallClockLimit", "buffer_path", "checkpoint_steps", "list_checkpoints",
+           "save_checkpoint"]
 
 _CHECKPOINT = re.compile(r"model_(\d+)_steps\.zip")
 
@@ -48,6 +53,23 @@ def buffer_path(checkpoint: Path) -> Path:
     return checkpoint.with_name(f"model_replay_buffer_{checkpoint_steps(checkpoint)}_steps.pkl")
 
 
+def save_checkpoint(model, folder: str | Path, keep_buffers: int = 2) -> Path:
+    """``FOLDER/model_<model.num_timesteps>_steps.zip`` and its replay buffer, each atomic,
+    the buffer first (a checkpoint's model never exists without its buffer); the buffers of
+    all but the newest ``keep_buffers`` checkpoints are removed."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / f"model_{model.num_timesteps}_steps.zip"
+    if getattr(model, "replay_buffer", None) is not None:
+        with atomic_path(buffer_path(path), suffix=".pkl") as tmp:
+            model.save_replay_buffer(tmp)
+    with atomic_path(path, suffix=".zip") as tmp:
+        model.save(tmp)
+    for old in list_checkpoints(folder)[:-keep_buffers]:
+        buffer_path(old).unlink(missing_ok=True)
+    return path
+
+
 class AtomicCheckpoint(BaseCallback):
     """Save ``model_<steps>_steps.zip`` (and its replay buffer) every ``save_freq`` calls;
     keep the buffers of the newest ``keep_buffers`` checkpoints."""
@@ -62,16 +84,19 @@ class AtomicCheckpoint(BaseCallback):
         return True
 
     def save(self) -> Path:
-        self.folder.mkdir(parents=True, exist_ok=True)
-        path = self.folder / f"model_{self.num_timesteps}_steps.zip"
-        if getattr(self.model, "replay_buffer", None) is not None:
-            with atomic_path(buffer_path(path), suffix=".pkl") as tmp:
-                self.model.save_replay_buffer(tmp)
-        with atomic_path(path, suffix=".zip") as tmp:
-            self.model.save(tmp)
-        for old in list_checkpoints(self.folder)[:-self.keep_buffers]:
-            buffer_path(old).unlink(missing_ok=True)
-        return path
+        return save_checkpoint(self.model, self.folder, self.keep_buffers)
+
+
+class StopOnSignal(BaseCallback):
+    """End ``learn`` at the next step once ``stop.signum`` is set (a
+    :class:`~arm6r_gym.agents.evaluate.SignalStop`)."""
+
+    def __init__(self, stop):
+        super().__init__()
+        self.stop = stop
+
+    def _on_step(self) -> bool:
+        return not self.stop.signum
 
 
 class ResumableEval(EvalCallback):
@@ -96,8 +121,11 @@ class ResumableEval(EvalCallback):
                 self.evaluations_length = data["ep_lengths"].tolist()
                 if "successes" in data:
                     self.evaluations_successes = data["successes"].tolist()
+                if "best_mean_reward" in data:
+                    self.best_mean_reward = float(data["best_mean_reward"])
             if self.evaluations_results:
-                self.best_mean_reward = float(np.max(np.mean(self.evaluations_results, axis=1)))
+                self.best_mean_reward = max(self.best_mean_reward,
+                                            float(np.max(np.mean(self.evaluations_results, axis=1))))
         self._tmp_log = self.final_log.with_name(".evaluations.tmp")
         self.log_path = str(self._tmp_log)             # np.savez adds .npz
 
@@ -116,7 +144,8 @@ class ResumableEval(EvalCallback):
             self.ik_failures.append(self._ik_failures / max(self._episodes, 1))
             with np.load(written) as data:
                 arrays = dict(data)
-            np.savez(written, **arrays, ik_failures_per_episode=np.array(self.ik_failures))
+            np.savez(written, **arrays, ik_failures_per_episode=np.array(self.ik_failures),
+                     best_mean_reward=np.array(self.best_mean_reward))
         if written.exists():
             with open(written, "rb+") as f:
                 os.fsync(f.fileno())
@@ -164,6 +193,20 @@ class AppendingCSV(CSVOutputFormat):
         self.file.seek(0, os.SEEK_END)
         self.separator = ","
         self.quotechar = '"'
+
+
+class ResumingTensorBoard(TensorBoardOutputFormat):
+    """SB3's TensorBoard writer into ``folder``; with ``purge_step`` (a resume's checkpoint
+    step) TensorBoard drops the events an earlier call logged from that step on, as the
+    resume logs them again."""
+
+    def __init__(self, folder: str, purge_step: int | None = None):
+        super().__init__(folder)
+        if purge_step is not None:
+            from torch.utils.tensorboard import SummaryWriter
+
+            self.writer.close()
+            self.writer = SummaryWriter(log_dir=folder, purge_step=purge_step)
 
 
 class StderrTable(KVWriter):

@@ -1,15 +1,23 @@
 """Evaluation of any policy with SB3's ``predict`` signature: planner, random or a saved model.
 
 Episode ``i`` is reset with seed ``seed + i``, so two evaluations with the same seed see the
-same balls whatever the policy.
+same balls whatever the policy. Seeds are in [0, 2**32 - 1] everywhere (:func:`check_seed`).
+
+SIGINT (Ctrl-C) and SIGTERM stop an evaluation after the running step: the report covers the
+episodes done and says so (``interrupted``, ``episodes_requested``); see :class:`SignalStop`,
+which the trainer uses too.
 """
 
 from __future__ import annotations
 
 import contextlib
 import functools
+import gc
 import json
 import math
+import signal
+import sys
+import threading
 import time
 from pathlib import Path
 
@@ -19,7 +27,95 @@ from arm6r_gym.checks import integer
 from arm6r_gym.envs.make import check_env_id, make_env
 from arm6r_gym.files import atomic_path, atomic_write_text
 
-__all__ = ["RandomPolicy", "evaluate", "format_report", "load_policy", "wilson_interval"]
+__all__ = ["SEED_MAX", "Interrupted", "RandomPolicy", "SignalStop", "VideoWriteError", "check_seed",
+           "children_ignore_sigint", "evaluate", "format_report", "load_policy", "wilson_interval"]
+
+#: The largest seed: every command takes seeds in [0, 2**32 - 1] (NumPy's legacy seeding,
+#: which Stable-Baselines3 uses, takes no more).
+SEED_MAX = 2**32 - 1
+
+
+def check_seed(value, name: str = "--seed") -> int:
+    """``value`` as a seed in [0, :data:`SEED_MAX`]; else ValueError/TypeError naming ``name``."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"{name} must be an integer in [0, {SEED_MAX}], got {value!r}")
+    if not 0 <= value <= SEED_MAX:
+        raise ValueError(f"{name} must be in [0, {SEED_MAX}] (0 to 2**32 - 1), got {value}")
+    return int(value)
+
+
+class Interrupted(Exception):
+    """A command stopped by SIGINT or SIGTERM: ``exit_code`` is 128 + the signal's number
+    (130, 143), the message one line saying what was kept."""
+
+    def __init__(self, signum: int, message: str):
+        super().__init__(message)
+        self.signum, self.exit_code = signum, 128 + signum
+
+
+class SignalStop:
+    """SIGINT and SIGTERM as a request to stop, for the ``with`` block (main thread only;
+    elsewhere, and for a signal ignored when the block starts, nothing changes). The first
+    signal's number is :attr:`signum`; what a signal does depends on :attr:`mode`:
+
+    * ``"flag"``: the first only sets :attr:`signum`, for the work to stop at its next step;
+      a second raises KeyboardInterrupt at once (the user insists);
+    * ``"raise"``: KeyboardInterrupt at once;
+    * ``"hold"``: nothing but :attr:`signum` (while files are being saved).
+
+    The previous handlers come back when the block ends."""
+
+    def __init__(self, mode: str = "flag"):
+        self.signum: int | None = None
+        self.mode = mode
+        self._previous: dict = {}
+
+    def __enter__(self) -> SignalStop:
+        if threading.current_thread() is threading.main_thread():
+            for signum in (signal.SIGINT, signal.SIGTERM):
+                if signal.getsignal(signum) is not signal.SIG_IGN:
+                    self._previous[signum] = signal.signal(signum, self._handle)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        for signum, handler in self._previous.items():
+            signal.signal(signum, handler)
+        self._previous.clear()
+
+    def _handle(self, signum, frame) -> None:
+        first = self.signum is None
+        if first:
+            self.signum = signum
+        if self.mode == "raise" or (self.mode == "flag" and not first):
+            raise KeyboardInterrupt
+
+    @property
+    def name(self) -> str:
+        return signal.Signals(self.signum).name if self.signum else ""
+
+
+@contextlib.contextmanager
+def children_ignore_sigint():
+    """Processes started in the block never see SIGINT (it stays blocked in them), so a
+    Ctrl-C, which the terminal sends to every process of the job, reaches only this one,
+    which then closes them in order; a SIGINT to this process during the block waits for its
+    end (blocked, not lost)."""
+    if not hasattr(signal, "pthread_sigmask") or threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
+class VideoWriteError(OSError):
+    """The video could not be written; ``report`` holds the evaluation's results all the same."""
+
+    def __init__(self, message: str, report: dict):
+        super().__init__(message)
+        self.report = report
 
 
 def wilson_interval(successes: int, n: int, z: float = 1.959964) -> tuple[float, float]:
@@ -54,8 +150,10 @@ class RandomPolicy:
         return np.stack([self.space.sample() for _ in range(obs.shape[0])]), state
 
 
-def load_policy(spec: str, env, seed: int = 0):
-    """``"planner"``, ``"random"`` or a path to an SB3 ``.zip``; checks spaces against ``env``."""
+def load_policy(spec: str, env, seed: int = 0, env_id: str | None = None, allow_env_mismatch: bool = False):
+    """``"planner"``, ``"random"`` or a path to an SB3 ``.zip``; checks spaces against ``env``
+    and, where the zip records the env id it was trained on (``arm6r train`` records it), that
+    id against ``env_id`` (ValueError naming both, unless ``allow_env_mismatch``)."""
     if spec == "planner":
         from arm6r_gym.agents.planner import PlannerPolicy
 
@@ -77,6 +175,10 @@ def load_policy(spec: str, env, seed: int = 0):
         saved = data.get(name)
         if saved is not None and not spaces_compatible(saved, getattr(env, name)):
             raise ValueError(f"{path}: model {name} {saved} does not match the env's {getattr(env, name)}")
+    trained_on = data.get("env_id")
+    if env_id is not None and isinstance(trained_on, str) and trained_on != env_id and not allow_env_mismatch:
+        raise ValueError(f"{path} was trained on {trained_on}, not {env_id}: evaluate it with --env {trained_on}, "
+                         "or pass --allow-env-mismatch to run it there anyway")
     return _load_any(path)
 
 
@@ -121,55 +223,97 @@ def _load_any(path: Path):
 
 
 def evaluate(env_id: str, policy: str = "planner", episodes: int = 100, seed: int = 1000,
-             interpolation: str = "quintic", n_envs: int = 1, video: str | None = None,
-             video_episodes: int = 2, progress: bool = True, env_kwargs: dict | None = None) -> dict:
-    """Run ``episodes`` episodes and return the statistics (keys of ``arm6r eval --json``)."""
+             interpolation: str | None = None, n_envs: int = 1, video: str | None = None,
+             video_episodes: int = 2, progress: bool = True, env_kwargs: dict | None = None,
+             allow_env_mismatch: bool = False) -> dict:
+    """Run ``episodes`` episodes and return the statistics (keys of ``arm6r eval --json``,
+    with the ``seed``, ``interpolation`` and ``env_kwargs`` it ran with).
+
+    ``interpolation`` (default: ``env_kwargs``' own, else quintic) and ``env_kwargs`` may not
+    contradict each other, nor ``env_kwargs``' ``render_mode`` the ``video`` (ValueError naming
+    both). SIGINT or SIGTERM stops after the running step: the report then covers the episodes
+    done (``interrupted``: the signal's name); :class:`Interrupted` if none was. A video that
+    cannot be written raises :class:`VideoWriteError`, which carries the report."""
     check_env_id(env_id)
     episodes = integer("episodes", episodes, 1)
     n_envs = integer("n_envs", n_envs, 1)
-    kwargs = {"interpolation": interpolation, "timing_info": True, **(env_kwargs or {})}
+    seed = check_seed(seed)
+    user_kwargs = dict(env_kwargs or {})
+    interpolation = _interpolation(interpolation, user_kwargs)
+    if video and user_kwargs.get("render_mode", "rgb_array") != "rgb_array":
+        raise ValueError(f"--env-kwargs render_mode {user_kwargs['render_mode']!r} contradicts --video "
+                         "(which records 'rgb_array' frames): drop one of them")
+    kwargs = {"timing_info": True, **user_kwargs, "interpolation": interpolation}
     env = make_env(env_id, **kwargs)
-    pol = load_policy(policy, env, seed)
+    pol = load_policy(policy, env, seed, env_id=env_id, allow_env_mismatch=allow_env_mismatch)
     env.close()
+    ran_with = {"seed": seed, "interpolation": interpolation, "env_kwargs": user_kwargs}
     if n_envs > 1:
-        return _evaluate_vec(env_id, pol, policy, episodes, seed, n_envs, kwargs, progress)
+        return _evaluate_vec(env_id, pol, policy, episodes, seed, n_envs, kwargs, progress, ran_with)
     if video:
-        kwargs.update(render_mode="rgb_array", render_width=320, render_height=240)
+        kwargs = {"render_width": 320, "render_height": 240, **kwargs, "render_mode": "rgb_array"}
     env = make_env(env_id, **kwargs)
     from tqdm.auto import tqdm
 
     stats = _Stats()
     frames = []
     t0 = time.perf_counter()
-    for i in tqdm(range(episodes), desc=f"eval {env_id}", disable=not progress, unit="ep"):
-        obs, _ = env.reset(seed=seed + i)
-        record = video is not None and i < video_episodes
-        if record:
-            frames.append(env.render())
-        ep = _Episode()
-        with env.unwrapped.every_control_period(lambda: frames.append(env.render())) if record \
-                else contextlib.nullcontext():
-            done = False
-            while not done:
-                action, _ = pol.predict(obs, deterministic=True)
-                obs, reward, term, trunc, info = env.step(action)
-                ep.add(reward, info)
-                done = term or trunc
-        stats.add(ep, info)
+    with SignalStop() as stop:
+        for i in tqdm(range(episodes), desc=f"eval {env_id}", disable=not progress, unit="ep"):
+            obs, _ = env.reset(seed=seed + i)
+            record = video is not None and i < video_episodes
+            if record:
+                frames.append(env.render())
+            ep = _Episode()
+            with env.unwrapped.every_control_period(lambda: frames.append(env.render())) if record \
+                    else contextlib.nullcontext():
+                done = False
+                while not done and not stop.signum:
+                    action, _ = pol.predict(obs, deterministic=True)
+                    obs, reward, term, trunc, info = env.step(action)
+                    ep.add(reward, info)
+                    done = term or trunc
+            if not done:
+                break
+            stats.add(ep, info)
     wall = time.perf_counter() - t0
     env.close()
-    if video and frames:
-        _write_video(video, frames, fps=int(round(1.0 / kwargs.get("control_period", 0.05))))
-    return stats.report(env_id, policy, wall)
+    report = _finish(stats, stop, env_id, policy, wall, episodes, ran_with)
+    if video and frames and (not stop.signum or stats.n >= min(video_episodes, episodes)):
+        try:
+            _write_video(video, frames, fps=int(round(1.0 / kwargs.get("control_period", 0.05))))
+        except OSError as err:
+            raise VideoWriteError(str(err), report) from None
+    return report
 
 
-def _evaluate_vec(env_id, pol, policy_name, episodes, seed, n_envs, kwargs, progress):
+def _interpolation(flag: str | None, env_kwargs: dict) -> str:
+    """The interpolation an evaluation runs with: the flag's, else env_kwargs', else quintic."""
+    given = env_kwargs.pop("interpolation", None)
+    if flag is not None and given is not None and given != flag:
+        raise ValueError(f"--env-kwargs interpolation {given!r} contradicts --interpolation {flag!r}: "
+                         "give the interpolation once")
+    return flag or given or "quintic"
+
+
+def _finish(stats, stop: SignalStop, env_id, policy, wall, episodes, ran_with) -> dict:
+    if stop.signum and stats.n == 0:
+        raise Interrupted(stop.signum, f"interrupted by {stop.name} before the first episode ended; "
+                                       "nothing to report")
+    report = {**stats.report(env_id, policy, wall), **ran_with}
+    if stop.signum:
+        report.update(interrupted=stop.name, episodes_requested=episodes)
+    return report
+
+
+def _evaluate_vec(env_id, pol, policy_name, episodes, seed, n_envs, kwargs, progress, ran_with):
     from tqdm.auto import tqdm
 
     from arm6r_gym.agents.vec import ReportingSubprocVecEnv
 
-    venv = ReportingSubprocVecEnv([functools.partial(make_env, env_id, **kwargs) for _ in range(n_envs)],
-                                  start_method="spawn")
+    with children_ignore_sigint():
+        venv = ReportingSubprocVecEnv([functools.partial(make_env, env_id, **kwargs) for _ in range(n_envs)],
+                                      start_method="spawn")
     try:
         venv.seed(seed)
         obs = venv.reset()
@@ -177,20 +321,21 @@ def _evaluate_vec(env_id, pol, policy_name, episodes, seed, n_envs, kwargs, prog
         running = [_Episode() for _ in range(n_envs)]
         t0 = time.perf_counter()
         bar = tqdm(total=episodes, desc=f"eval {env_id}", disable=not progress, unit="ep")
-        while stats.n < episodes:
-            actions, _ = pol.predict(obs, deterministic=True)
-            obs, rewards, dones, infos = venv.step(actions)
-            for k in range(n_envs):
-                running[k].add(rewards[k], infos[k])
-                if dones[k]:
-                    if stats.n < episodes:
-                        stats.add(running[k], infos[k])
-                        bar.update(1)
-                    running[k] = _Episode()
+        with SignalStop() as stop:
+            while stats.n < episodes and not stop.signum:
+                actions, _ = pol.predict(obs, deterministic=True)
+                obs, rewards, dones, infos = venv.step(actions)
+                for k in range(n_envs):
+                    running[k].add(rewards[k], infos[k])
+                    if dones[k]:
+                        if stats.n < episodes:
+                            stats.add(running[k], infos[k])
+                            bar.update(1)
+                        running[k] = _Episode()
         bar.close()
     finally:
         venv.close()
-    return stats.report(env_id, policy_name, time.perf_counter() - t0)
+    return _finish(stats, stop, env_id, policy_name, time.perf_counter() - t0, episodes, ran_with)
 
 
 class _Episode:
@@ -255,7 +400,9 @@ def format_report(r: dict) -> str:
     """The table ``arm6r eval`` prints."""
     lo, hi = r["success_ci95"]
     rows = [
-        ("env", r["env_id"]), ("policy", r["policy"]), ("episodes", r["episodes"]),
+        ("env", r["env_id"]), ("policy", r["policy"]),
+        ("episodes", f"{r['episodes']} of {r['episodes_requested']} (interrupted by {r['interrupted']})"
+         if r.get("interrupted") else r["episodes"]),
         ("success rate", f"{100 * r['success_rate']:.1f}%  (95% CI {100 * lo:.1f}-{100 * hi:.1f}%)"),
         ("mean return", f"{r['mean_return']:.3f}"),
         ("mean episode length (agent decisions)", f"{r['mean_length']:.2f}"),
@@ -270,16 +417,33 @@ def format_report(r: dict) -> str:
 
 
 def _write_video(path: str, frames: list[np.ndarray], fps: int = 20) -> None:
+    """Write the frames as a GIF or MP4, atomically; OSError with one line if that fails.
+
+    A writer that fails (a full disk) leaves imageio's plugin to fail again when it is
+    collected, which Python would print as a traceback after the error: that second report
+    of the same failure is dropped."""
     import imageio.v2 as imageio
 
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with atomic_path(path, suffix=path.suffix.lower()) as tmp:
-        if path.suffix.lower() == ".gif":
-            imageio.mimsave(tmp, frames[::2], duration=2.0 / fps, loop=0)
-        else:
-            imageio.mimsave(tmp, frames, fps=fps, macro_block_size=8)
+    hook = sys.unraisablehook
+    sys.unraisablehook = lambda unraisable: None
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with atomic_path(path, suffix=path.suffix.lower()) as tmp:
+            if path.suffix.lower() == ".gif":
+                imageio.mimsave(tmp, frames[::2], duration=2.0 / fps, loop=0)
+            else:
+                imageio.mimsave(tmp, frames, fps=fps, macro_block_size=8)
+    except OSError as err:
+        message = f"{path}: cannot write the video ({err.strerror or err}); the results above are complete"
+    else:
+        message = None
+    finally:
+        gc.collect()
+        sys.unraisablehook = hook
+    if message:
+        raise OSError(message)
 
 
 def write_json(report: dict, path: str | Path) -> None:
-    atomic_write_text(path, json.dumps(report, indent=2) + "\n")
+    atomic_write_text(path, json.dumps(report, indent=2, default=str) + "\n")

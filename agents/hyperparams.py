@@ -8,6 +8,7 @@ vectorisation, HER, env kwargs, evaluation, planner demonstrations).
 
 from __future__ import annotations
 
+import copy
 import difflib
 from importlib import resources
 from pathlib import Path
@@ -16,19 +17,33 @@ from typing import TYPE_CHECKING
 import numpy as np
 import yaml
 
-from arm6r_gym.checks import choice, integer
+from arm6r_gym.checks import choice, integer, number
 from arm6r_gym.yamlfile import load_yaml, short
 
 if TYPE_CHECKING:
     from arm6r_gym.agents.train import TrainArgs
 
-__all__ = ["ALGOS", "TRAINER_KEYS", "algo_class", "algo_kwargs", "check_hyperparams", "load_hyperparams",
-           "parse_overrides", "resolve_hyperparams"]
+__all__ = ["ALGOS", "BUDGET_KEYS", "TRAINER_KEYS", "algo_class", "algo_kwargs", "check_hyperparams",
+           "check_max_minutes", "load_hyperparams", "parse_overrides", "resolve_hyperparams"]
 
 ALGOS = ("ppo", "sac", "td3", "tqc")
 #: Keys of a hyperparameter entry that the trainer reads; the others go to the algorithm.
 TRAINER_KEYS = {"n_timesteps", "n_envs", "vec_env", "her", "env_kwargs", "eval_freq",
                 "eval_episodes", "max_minutes", "env_id", "algo", "demos"}
+#: The run's budget, totals over its calls: the keys a resume may change (--timesteps,
+#: --max-minutes or --hp); every other --hp key a resume gives must equal the run's value.
+BUDGET_KEYS = ("n_timesteps", "max_minutes")
+
+
+def check_max_minutes(name: str, value) -> float | None:
+    """A wall-time budget: a positive finite number of minutes, or None (no limit)."""
+    if value is None:
+        return None
+    try:
+        return number(name, value, 0, low_open=True)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a positive finite number of minutes (leave it out for no limit), "
+                         f"got {value!r}") from None
 
 
 def algo_class(algo: str):
@@ -98,8 +113,6 @@ def resolve_hyperparams(args: TrainArgs, cls, run: Path) -> dict:
     """The run's hyperparameters, checked, before anything is written: from the YAML (plus
     ``--hp``) for a new run, from the run folder ``run``'s own config.yml for a resume."""
     if args.resume:
-        if args.hp:
-            raise ValueError("--resume continues the run's own config.yml; --hp cannot change it")
         source = str(run / "config.yml")
         hp = load_yaml(source, "run config", allow_aliases=False)
         if not isinstance(hp, dict):
@@ -108,6 +121,18 @@ def resolve_hyperparams(args: TrainArgs, cls, run: Path) -> dict:
             if hp.get(key) != want:
                 raise ValueError(f"{source}: the run was made with {key} {hp.get(key)!r}, not {want!r}")
         hp = {k: v for k, v in hp.items() if k not in ("env_id", "algo")}
+        # an unchanged command resumes: what it gives must be what the run has (its budget aside)
+        overrides = parse_overrides(args.hp)
+        check_hyperparams(cls, overrides, "--hp", args.env)
+        for key, value in overrides.items():
+            if key in BUDGET_KEYS:
+                hp[key] = value
+            elif hp.get(key) != value:
+                raise ValueError(f"--resume: --hp {key}: the run has {hp.get(key)!r} ({source}), this command gives "
+                                 f"{value!r}; a resume cannot change it: leave it out or give the run's value")
+        if args.n_envs is not None and args.n_envs != int(hp.get("n_envs", 1)):
+            raise ValueError(f"--resume: --n-envs: the run has {int(hp.get('n_envs', 1))} ({source}), this command "
+                             f"gives {args.n_envs}; a resume cannot change it: leave it out or give the run's value")
     else:
         source = args.config or f"configs/train/{args.algo}.yml"
         hp = load_hyperparams(args.algo, args.env, args.config)
@@ -120,8 +145,10 @@ def resolve_hyperparams(args: TrainArgs, cls, run: Path) -> dict:
     if args.timesteps is not None:
         hp["n_timesteps"] = args.timesteps
     if args.max_minutes is not None:
-        hp["max_minutes"] = args.max_minutes
+        hp["max_minutes"] = check_max_minutes("--max-minutes", args.max_minutes)
     integer(f"{source}: n_timesteps", hp.get("n_timesteps"), 1)
+    check_max_minutes("--hp max_minutes" if "max_minutes" in overrides else f"{source}: max_minutes",
+                      hp.get("max_minutes"))
     if not isinstance(hp.get("env_kwargs", {}), dict):
         raise ValueError(f"{source}: env_kwargs must be a mapping, got {short(hp.get('env_kwargs'))}")
     demos = integer(f"{source}: demos", hp.get("demos", 0), 0, 10_000)
@@ -136,7 +163,9 @@ def algo_kwargs(hp: dict, env, algo: str) -> dict:
     from stable_baselines3 import HerReplayBuffer
     from stable_baselines3.common.noise import NormalActionNoise
 
-    kwargs = {k: v for k, v in hp.items() if k not in TRAINER_KEYS}
+    # a copy: SB3 writes into the dicts it is given (policy_kwargs gains use_sde), and the
+    # run's config.yml, which a resume compares with its command, must hold what was asked
+    kwargs = copy.deepcopy({k: v for k, v in hp.items() if k not in TRAINER_KEYS})
     noise = kwargs.pop("action_noise", None)
     if noise:
         n = env.action_space.shape[0]

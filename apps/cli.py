@@ -1,12 +1,15 @@
 """The ``arm6r`` command line: thin subcommands over library functions.
 
 Every subcommand is a function ``cmd_<name>(args) -> int`` that tests can call directly;
-``main(argv)`` parses and dispatches.
+``main(argv)`` parses and dispatches. Seeds are in [0, 2**32 - 1] everywhere; a command that
+writes holds its output's lock while it runs (:func:`arm6r_gym.files.hold_lock`); ``train``
+and ``eval`` stop on SIGINT or SIGTERM after saving what they did, and exit 130 or 143.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 
 from arm6r_gym import __version__
@@ -17,6 +20,8 @@ __all__ = ["build_parser", "main"]
 def cmd_bench(args: argparse.Namespace) -> int:
     from arm6r_gym.apps import bench
 
+    if args.n < 1:
+        raise ValueError(f"--n must be a positive integer, got {args.n}")
     sections = ["kinematics", "env", "accuracy"] if args.only == "all" else [args.only]
     for section in sections:
         if section == "soak":
@@ -36,6 +41,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 
 def cmd_train(args: argparse.Namespace) -> int:
+    from arm6r_gym.agents.evaluate import Interrupted
     from arm6r_gym.agents.train import TrainArgs, train
 
     targs = TrainArgs(env=args.env, algo=args.algo, out=args.out, timesteps=args.timesteps,
@@ -43,10 +49,32 @@ def cmd_train(args: argparse.Namespace) -> int:
                       max_minutes=args.max_minutes, force=args.force, resume=args.resume,
                       progress=not args.no_progress, checkpoint_freq=args.checkpoint_freq,
                       config=args.config, allow_empty_buffer=args.allow_empty_buffer,
-                      log_every=args.log_every)
-    run = train(targs, argv=["arm6r", *sys.argv[1:]] if args.argv is None else args.argv)
+                      log_every=args.log_every, resume_or_start=args.resume_or_start)
+    try:
+        run = train(targs, argv=["arm6r", *sys.argv[1:]] if args.argv is None else args.argv)
+    except Interrupted as stopped:
+        print(f"arm6r train: {stopped}", file=sys.stderr)
+        return stopped.exit_code
     print(f"run folder: {run}")
     return 0
+
+
+def _locks(*paths: str | None) -> contextlib.ExitStack:
+    """The outputs' locks (:func:`arm6r_gym.files.hold_lock`), held until the stack closes."""
+    from arm6r_gym.files import hold_lock
+
+    stack = contextlib.ExitStack()
+    with stack:
+        for path in paths:
+            if path:
+                stack.enter_context(hold_lock(path, "output"))
+        return stack.pop_all()
+
+
+def _seed(value: int) -> int:
+    from arm6r_gym.agents.evaluate import check_seed
+
+    return check_seed(value)
 
 
 def _mapping(option: str, text: str | None) -> dict:
@@ -65,24 +93,54 @@ def _mapping(option: str, text: str | None) -> dict:
 
 
 def cmd_eval(args: argparse.Namespace) -> int:
-    from arm6r_gym.agents.evaluate import evaluate, format_report, write_json
+    import signal
+
+    from arm6r_gym.agents.evaluate import Interrupted, VideoWriteError, evaluate, format_report, write_json
     from arm6r_gym.files import check_output
 
-    # Outputs are checked before any episode runs: a bad path fails in a second, not after the run.
-    if args.json:
-        check_output(args.json, args.force, (".json",))
-    if args.video:
-        check_output(args.video, args.force, (".gif", ".mp4"))
-    report = evaluate(args.env, policy=args.policy, episodes=args.episodes, seed=args.seed,
-                      interpolation=args.interpolation, n_envs=args.n_envs, video=args.video,
-                      progress=not args.no_progress, env_kwargs=_mapping("--env-kwargs", args.env_kwargs))
-    print(format_report(report))
-    if args.json:
-        write_json(report, args.json)
+    def check_outputs():
+        if args.json:
+            check_output(args.json, args.force, (".json",))
+        if args.video:
+            check_output(args.video, args.force, (".gif", ".mp4"))
+
+    seed = _seed(args.seed)
+    # Outputs are checked before any episode runs: a bad path fails in a second, not after the run;
+    # again once their locks are held (another writer may have just finished)
+    check_outputs()
+    with _locks(args.json, args.video):
+        check_outputs()
+        video_error = None
+        try:
+            report = evaluate(args.env, policy=args.policy, episodes=args.episodes, seed=seed,
+                              interpolation=args.interpolation, n_envs=args.n_envs, video=args.video,
+                              progress=not args.no_progress, env_kwargs=_mapping("--env-kwargs", args.env_kwargs),
+                              allow_env_mismatch=args.allow_env_mismatch)
+        except Interrupted as stopped:
+            print(f"arm6r eval: {stopped}", file=sys.stderr)
+            return stopped.exit_code
+        except VideoWriteError as err:               # the results first, then the one line
+            report, video_error = err.report, err
+        print(format_report(report))
+        if args.json:
+            write_json(report, args.json)
+    if video_error is not None:
+        raise OSError(str(video_error))
+    if report.get("interrupted"):
+        print(f"arm6r eval: interrupted by {report['interrupted']} after {report['episodes']} of "
+              f"{report['episodes_requested']} episodes; the table covers those", file=sys.stderr)
+        return 128 + signal.Signals[report["interrupted"]].value
     return 0
 
 
 def cmd_plot(args: argparse.Namespace) -> int:
+    _seed(args.seed)
+    _check_out(args.out, (".png",), args.force)
+    with _locks(args.out):
+        return _plot(args)
+
+
+def _plot(args: argparse.Namespace) -> int:
     from arm6r_gym.apps.experiments import plot_trajectory, scenario_from_seed, scenario_from_yaml
 
     _check_out(args.out, (".png",), args.force)
@@ -110,6 +168,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
     from arm6r_gym.apps.experiments import compare_planners, format_comparison
     from arm6r_gym.files import atomic_write_text
 
+    _seed(args.seed)
     if args.n < 1:
         raise ValueError(f"--n must be >= 1, got {args.n}")
     if args.json:
@@ -124,8 +183,11 @@ def cmd_compare(args: argparse.Namespace) -> int:
 def cmd_demo(args: argparse.Namespace) -> int:
     from arm6r_gym.apps.demo import make_demo
 
+    _seed(args.seed)
     _check_out(args.out, (".gif", ".mp4"), args.force)
-    summary = make_demo(args.out, interpolation=args.interpolation, seed=args.seed)
+    with _locks(args.out):
+        _check_out(args.out, (".gif", ".mp4"), args.force)
+        summary = make_demo(args.out, interpolation=args.interpolation, seed=args.seed)
     print(f"wrote {summary['path']} ({summary['frames']} frames, grasp "
           f"{'succeeded' if summary['success'] else 'failed'})")
     return 0
@@ -134,6 +196,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
 def cmd_gui(args: argparse.Namespace) -> int:
     from arm6r_gym.apps.gui import run_gui
 
+    _seed(args.seed)
     return run_gui(robot_config=args.robot_config, control_period=args.control_period,
                    exit_after=args.exit_after, screenshot=args.screenshot, ball_seed=args.seed)
 
@@ -144,10 +207,15 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     from arm6r_gym.agents.sweep import format_study, run_sweep
 
     study = run_sweep(args.spec, args.out, address=args.address, resume=args.resume,
-                      max_concurrent=args.max_concurrent, report=args.report)
+                      max_concurrent=args.max_concurrent, report=args.report, force_spec=args.force_spec)
     print(format_study(study))
-    print(json.dumps({"study": f"{args.out}/study.json", "wall_time_s": round(study["wall_time_s"], 1)}))
-    return 0
+    print(json.dumps({"study": f"{args.out}/study.json", "wall_time_s": round(study["wall_time_s"], 1),
+                      "complete": study["complete"]}))
+    if study["interrupted_by"]:                   # the shell's code for death by that signal: 130, 143
+        import signal
+
+        return 128 + signal.Signals[study["interrupted_by"]].value
+    return 0 if study["complete"] else 1          # a trial failed or did not finish
 
 
 def cmd_urdf(args: argparse.Namespace) -> int:
@@ -169,10 +237,12 @@ def _check_out(path: str, suffixes: tuple[str, ...], force: bool) -> None:
 
 
 def _add_common(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--env", default="Arm6RBallGraspViaPoint-v0", help="environment id")
-    p.add_argument("--interpolation", choices=["cubic", "quintic", "spline"], default="quintic",
-                   help="joint trajectory: the source's cubic or quintic, or the C² spline")
-    p.add_argument("--seed", type=int, default=0, help="random seed")
+    p.add_argument("--env", default="Arm6RBallGraspViaPoint-v0",
+                   help="environment id (default Arm6RBallGraspViaPoint-v0)")
+    p.add_argument("--interpolation", choices=["cubic", "quintic", "spline"], default=None,
+                   help="joint trajectory: the source's cubic or quintic, or the C² spline (default: quintic, "
+                        "or the one env_kwargs names; an explicit flag env_kwargs contradicts is refused)")
+    p.add_argument("--seed", type=int, default=0, help="random seed, 0 to 2**32 - 1")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
@@ -225,9 +295,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_bench)
 
     fmt = _HelpFormatter
-    p = sub.add_parser("train", help="train a Stable-Baselines3 agent", formatter_class=fmt)
+    p = sub.add_parser("train", help="train a Stable-Baselines3 agent", formatter_class=fmt,
+                       description="A resume takes the command as given: an option it leaves out takes the run's "
+                                   "recorded value, one it gives must equal it (only --timesteps, --max-minutes, "
+                                   "--checkpoint-freq, --log-every, --no-progress and --allow-empty-buffer may "
+                                   "change). SIGINT/SIGTERM save the model and a checkpoint, then exit 130/143.")
     _add_common(p)
-    p.add_argument("--algo", choices=["ppo", "sac", "td3", "tqc"], default="sac", help="algorithm")
+    # not given (None): a new run takes the defaults, a resume the run's recorded values
+    p.set_defaults(env=None, seed=None)
+    p.add_argument("--algo", choices=["ppo", "sac", "td3", "tqc"], default=None, help="algorithm (default sac)")
     p.add_argument("--out", default="", help="run folder (default runs/ALGO_ENV_sSEED)")
     p.add_argument("--timesteps", type=_positive_int, default=None,
                    help="total environment steps of the run (a resume continues up to it)")
@@ -235,8 +311,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--hp", nargs="*", default=[], metavar="KEY=VALUE",
                    help="override hyperparameters, YAML-typed (e.g. learning_rate=3e-4)")
     p.add_argument("--max-minutes", type=float, default=None,
-                   help="stop after this much wall time, minutes, in total over the run's calls "
-                        "(a --resume gets what the earlier calls left)")
+                   help="stop after this much wall time, minutes (a positive number; leave it out for no limit), "
+                        "in total over the run's calls (a --resume gets what the earlier calls left)")
     p.add_argument("--checkpoint-freq", type=_positive_int, default=10_000, help="checkpoint every N steps")
     p.add_argument("--config", default=None, help="hyperparameter YAML (default configs/train/ALGO.yml)")
     p.add_argument("--log-every", type=_nonnegative_int, default=5_000, metavar="N",
@@ -245,6 +321,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="replace an existing run folder (only one this trainer made)")
     p.add_argument("--resume", action="store_true",
                    help="continue from the run folder's newest good checkpoint to --timesteps in total")
+    p.add_argument("--resume-or-start", action="store_true",
+                   help="resume if the run folder has a checkpoint, else start the run (for requeued jobs: one "
+                        "command for the first call and every later one)")
     p.add_argument("--allow-empty-buffer", action="store_true",
                    help="with --resume: go on even if the checkpoint's replay buffer is missing")
     p.set_defaults(func=cmd_train, argv=None)
@@ -261,6 +340,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--env-kwargs", default=None, metavar="YAML",
                    help="gym.make keywords as a YAML/JSON mapping, e.g. "
                         "'{action_mode_kwargs: {unreachable: stay}}'")
+    p.add_argument("--allow-env-mismatch", action="store_true",
+                   help="evaluate a model zip on another env id than the one it records it was trained on")
     p.add_argument("--force", action="store_true", help="overwrite existing --json/--video files")
     p.set_defaults(func=cmd_eval)
 
@@ -309,6 +390,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--report", action="store_true",
                    help="train nothing: rewrite study.json/study.md from the run folders as they are "
                         "(e.g. the small files kept under results/sweeps/)")
+    p.add_argument("--force-spec", action="store_true",
+                   help="with --resume: accept a spec that differs from the sweep's spec.yml (the old one is "
+                        "kept as spec.N.yml; study.json marks runs whose config.yml differs from the new one)")
     p.set_defaults(func=cmd_sweep)
 
     p = sub.add_parser("urdf", help="export the URDF generated from a robot config (ROS, MoveIt, other simulators)",

@@ -5,18 +5,33 @@ Every output goes through :func:`atomic_path`: the data is written to a temporar
 the same folder, flushed to disk, then renamed over the target in one step (``os.replace``),
 so a crash, a kill or a full disk leaves either the old file or the new one, never a
 truncated one.
+
+Every writer that takes more than a moment holds an advisory lock on its output
+(:func:`hold_lock`): ``arm6r train`` on its run folder, ``arm6r eval``, ``plot`` and ``demo``
+on their output files. The lock of ``DIR/NAME`` is the file ``DIR/.NAME.lock`` beside it
+(beside, not inside, so ``--force`` replacing a run folder keeps it): the holder takes an
+exclusive ``fcntl.flock`` on it and writes its PID, host and command there. A second writer
+finds the flock taken and stops at once (:class:`PathLocked`, one line naming the holder's
+PID); the kernel drops a flock when its process ends in any way, SIGKILL included, so a lock
+file left by a dead process holds no flock and is taken over, with a note on stderr naming
+the dead PID. The holder removes the lock file when it is done. The lock is advisory: it
+keeps two arm6r writers apart, not other programs, and a file system without flock (some
+network mounts) makes it a no-op there.
 """
 
 from __future__ import annotations
 
 import contextlib
 import os
+import socket
+import sys
 import tempfile
+import time
 from collections.abc import Iterator
 from pathlib import Path
 
-__all__ = ["RUN_MARKERS", "RUN_ENTRIES", "atomic_path", "atomic_write_text", "check_output",
-           "remove_run_folder"]
+__all__ = ["RUN_MARKERS", "RUN_ENTRIES", "PathLocked", "atomic_path", "atomic_write_text", "check_output",
+           "check_run_folder_removable", "hold_lock", "lock_file", "remove_run_folder"]
 
 #: A folder is a run folder made by ``arm6r train`` when it holds both of these.
 RUN_MARKERS = ("args.yml", "command.txt")
@@ -100,15 +115,8 @@ def _is_run_entry(entry: Path) -> bool:
     return any(entry.match(pattern) for pattern in RUN_ENTRIES)
 
 
-def remove_run_folder(folder: str | Path) -> None:
-    """Remove a run folder that ``arm6r train`` made, and nothing else.
-
-    Refuses (ValueError, one line saying why) the file system root, the home folder, the
-    current folder or a parent of it, a folder without the run markers
-    (:data:`RUN_MARKERS`) and a folder holding anything a run does not write
-    (:data:`RUN_ENTRIES`); symbolic links are removed as links, never followed."""
-    import shutil
-
+def check_run_folder_removable(folder: str | Path) -> None:
+    """Raise what :func:`remove_run_folder` would raise for ``folder``, removing nothing."""
     folder = Path(folder)
     why = _is_protected(folder)
     if why is None and folder.is_symlink():
@@ -122,4 +130,141 @@ def remove_run_folder(folder: str | Path) -> None:
             why = f"it holds files a run does not write ({shown})"
     if why is not None:
         raise ValueError(f"--force will not remove {folder}: {why}")
+
+
+def remove_run_folder(folder: str | Path) -> None:
+    """Remove a run folder that ``arm6r train`` made, and nothing else.
+
+    Refuses (ValueError, one line saying why) the file system root, the home folder, the
+    current folder or a parent of it, a folder without the run markers
+    (:data:`RUN_MARKERS`) and a folder holding anything a run does not write
+    (:data:`RUN_ENTRIES`); symbolic links are removed as links, never followed."""
+    import shutil
+
+    check_run_folder_removable(folder)
     shutil.rmtree(folder)
+
+
+# ------------------------------------------------------------------------------ locks
+
+class PathLocked(RuntimeError):
+    """Another live process holds the lock of ``path``; ``pid`` is its PID (None if unknown)."""
+
+    def __init__(self, path: Path, lock: Path, pid: int | None, holder: str, what: str):
+        self.path, self.lock, self.pid = path, lock, pid
+        who = f"process {pid}" if pid is not None else "another process"
+        super().__init__(f"{what} {path} is in use by {who}{holder} (lock {lock}); wait for it to end or "
+                         "stop it, then run this again")
+
+
+def lock_file(path: str | Path) -> Path:
+    """The lock file of ``path``: ``.NAME.lock`` beside it (``path`` resolved, links followed)."""
+    target = Path(path).resolve()
+    if not target.name:                                  # the file system root
+        return target / ".arm6r.lock"
+    return target.parent / f".{target.name}.lock"
+
+
+def _read_holder(fd: int) -> tuple[int | None, str, str]:
+    """PID, host and command written in an open lock file ("" where missing)."""
+    os.lseek(fd, 0, os.SEEK_SET)
+    text = os.read(fd, 4096).decode("utf-8", "replace")
+    fields = text.split("\n")
+    try:
+        pid = int(fields[0])
+    except ValueError:
+        pid = None
+    host = fields[1] if len(fields) > 1 else ""
+    command = fields[2] if len(fields) > 2 else ""
+    return pid, host, command
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:                              # alive, another user's
+        return True
+    return True
+
+
+def _acquire(path: Path, what: str) -> tuple[int, Path] | None:
+    """Open, flock and sign the lock file of ``path``; returns (fd, lock file)."""
+    try:
+        import fcntl
+    except ImportError:                                  # no flock on this platform: no lock
+        return None
+    lock = lock_file(path)
+    try:
+        lock.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise OSError(f"{path}: cannot make the folder of its lock {lock} ({err.strerror or err})") from None
+    for _ in range(100):
+        try:
+            fd = os.open(lock, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
+        except OSError as err:
+            raise OSError(f"{path}: cannot open its lock {lock} ({err.strerror or err})") from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            pid, host, command = None, "", ""
+            for _ in range(50):                          # the holder writes its PID just after its flock
+                pid, host, command = _read_holder(fd)
+                if pid is not None:
+                    break
+                time.sleep(0.01)
+            os.close(fd)
+            here = socket.gethostname()
+            holder = (f" on {host}" if host and host != here else "") + (f" ({command})" if command else "")
+            raise PathLocked(Path(path), lock, pid, holder, what) from None
+        except OSError:                                  # a file system without flock: no lock
+            os.close(fd)
+            return None
+        # the lock file may have been removed (by its holder's release) between open and flock:
+        # then this flock is on a file nobody else can find, so open the path again
+        try:
+            same = os.stat(lock).st_ino == os.fstat(fd).st_ino
+        except FileNotFoundError:
+            same = False
+        if not same:
+            os.close(fd)
+            continue
+        pid, host, _command = _read_holder(fd)
+        if pid is not None and pid != os.getpid():
+            if host and host != socket.gethostname():
+                state = f"on {host}; it no longer holds the lock"
+            elif _alive(pid):
+                state = "a process of that number runs but does not hold the lock"
+            else:
+                state = "no longer running"
+            print(f"arm6r: note: taking over the stale lock {lock} of process {pid} ({state})", file=sys.stderr)
+        command = " ".join(sys.argv)[:300].replace("\n", " ")
+        os.ftruncate(fd, 0)
+        os.lseek(fd, 0, os.SEEK_SET)
+        os.write(fd, f"{os.getpid()}\n{socket.gethostname()}\n{command}\n".encode())
+        return fd, lock
+    raise OSError(f"{path}: could not take its lock {lock} (it keeps being replaced)")
+
+
+@contextlib.contextmanager
+def hold_lock(path: str | Path, what: str = "output") -> Iterator[Path]:
+    """Hold the advisory lock of ``path`` (a file or a folder, existing or not) for the
+    ``with`` block; yields the lock file's path.
+
+    Raises :class:`PathLocked` (a RuntimeError: one line naming the holder's PID) at once
+    when another live process holds it; a lock left by a dead process is taken over with a
+    note on stderr. Released, and its file removed, when the block ends, however it ends;
+    the kernel releases it if the process dies first. ``what`` names ``path`` in the message
+    ("run folder", "output")."""
+    taken = _acquire(Path(path), what)
+    try:
+        yield taken[1] if taken else lock_file(path)
+    finally:
+        if taken:
+            fd, lock = taken
+            # remove before unlocking: a newcomer that opened the old file then finds it gone
+            with contextlib.suppress(OSError):
+                if os.stat(lock).st_ino == os.fstat(fd).st_ino:
+                    lock.unlink()
+            os.close(fd)
