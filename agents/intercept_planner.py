@@ -48,6 +48,8 @@ _SETTLE = 0.1
 _Q6_MARGIN = 0.35
 #: How far (rad) the hand may still have to turn when it goes down across the path.
 _DESCENT_TURN = 0.3
+#: Room (m) kept beyond the fingers' reach when the hand goes down still turning.
+_REACH_MARGIN = 0.03
 #: Below this speed (m/s) the ball counts as still.
 _STILL = 0.01
 
@@ -116,7 +118,7 @@ class InterceptPlanner(PlannerPolicy):
         if isinstance(mode, ViaPoint):
             return self._intercept_via_point(o, goal, heading)
         if isinstance(mode, (EEDelta, JointDelta)):
-            return self._intercept_steps(o, goal, heading, speed)
+            return self._intercept_steps(o, goal, heading)
         raise TypeError(f"no reference policy for action mode {type(mode).__name__}")
 
     def _via_point_action(self, target, yaw: float, close: bool, duration: float) -> np.ndarray:
@@ -126,8 +128,8 @@ class InterceptPlanner(PlannerPolicy):
         return mode.encode(target, yaw, close, duration)
 
     def _segment(self, seconds: float) -> float:
-        """A ViaPoint duration that runs ``seconds`` in whole physics steps (the simulator runs a
-        segment for the next whole step), so the gripper's moment is where it was planned."""
+        """The ViaPoint duration for a segment of ``seconds``: clipped to the mode's range (its
+        fixed duration without ``variable_duration``, which cannot time a grasp)."""
         mode: ViaPoint = self.mode
         if not mode.variable_duration:
             return mode.duration
@@ -174,19 +176,24 @@ class InterceptPlanner(PlannerPolicy):
         durations = np.clip(durations, lo, hi)
         return mode.encode(np.array(points), np.full(k, yaw), durations)
 
-    def _intercept_steps(self, o, goal, heading, speed) -> np.ndarray:
+    def _intercept_steps(self, o, goal, heading) -> np.ndarray:
         """One control period of the closed loop: over the path, down across it, close when
         the ball is the closing time away from the pads, hold the hand on the catch point."""
         mode = self.mode
         ball, hand = o[_BALL], o[_HAND]
         catch = self._foot(o, goal)
         _, turn = self._yaw(o, catch, heading)
-        # a finger turned up to _DESCENT_TURN off the path's normal still clears the ball
+        # down across the path once over the catch point: with the hand turned up to
+        # _DESCENT_TURN off the path's normal the fingers clear the ball, and a ball farther
+        # than the fingers reach cannot be touched however the hand is turned (so the hand may
+        # go down while it still turns, and stays down once there)
         aligned = abs(turn) < _DESCENT_TURN
+        far = np.linalg.norm(ball[:2] - hand[:2]) > self._finger_reach() + _REACH_MARGIN
+        down = hand[2] < catch[2] + PRE_GRASP_HEIGHT - 0.02
         over = np.linalg.norm(hand[:2] - catch[:2]) < 0.01
         target = catch + np.array([0.0, 0.0, PRE_GRASP_HEIGHT])
-        if over and aligned:
-            target = catch                                   # down across the path, ahead of the ball
+        if over and (aligned or far or down):
+            target = catch
         arrival = self.roll.arrival(ball, o[_VEL], hand)
         low = hand[2] < catch[2] + 0.01
         close = low and arrival <= self.close_lead + 0.5 * self._period()
@@ -196,8 +203,15 @@ class InterceptPlanner(PlannerPolicy):
                             dtype=np.float32)
         return self._joint_step(o, target, turn, close)
 
+    def _finger_reach(self) -> float:
+        """How far (m) from H, horizontally, an open finger reaches turned any way, plus the
+        ball's radius: a ball centre farther away cannot touch a finger."""
+        g = self.arm.gripper
+        return math.hypot(g.max_opening / 2 + g.finger_thickness, g.finger_width / 2) + self.ball_radius
+
     def _period(self) -> float:
-        """The control period (s), from the arm's task world where known."""
+        """The control period (s): the task's simulator's, where the planner was built from an
+        env, else the default 0.05 s."""
         sim = getattr(self.task, "sim", None)
         return float(getattr(sim, "control_period", 0.05))
 
