@@ -5,11 +5,24 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["load_curve", "plot_learning_curves", "plot_study"]
+__all__ = ["current_evaluations", "load_curve", "plot_learning_curves", "plot_study"]
+
+
+def current_evaluations(steps) -> list[int]:
+    """Indices of the records a curve keeps when a run was resumed from a checkpoint older
+    than its last records: the re-run's records supersede the killed call's from the step it
+    resumed at, so each timestep appears once, in order (later records win)."""
+    keep, low = [], math.inf
+    for i in range(len(steps) - 1, -1, -1):
+        if steps[i] < low:
+            keep.append(i)
+            low = steps[i]
+    return keep[::-1]
 
 
 def load_curve(run: str | Path) -> dict:
@@ -18,10 +31,15 @@ def load_curve(run: str | Path) -> dict:
     ev = run / "eval" / "evaluations.npz"
     if not ev.is_file():
         raise FileNotFoundError(f"{run}: no eval/evaluations.npz (is this a run folder of `arm6r train`?)")
-    data = np.load(ev)
-    steps = data["timesteps"].astype(float)
-    success = data["successes"].mean(axis=1) if "successes" in data and data["successes"].size else np.zeros(len(steps))
-    ik = data["ik_failures_per_episode"] if "ik_failures_per_episode" in data else np.zeros(0)
+    with np.load(ev) as data:
+        steps = data["timesteps"].astype(float)
+        success = (data["successes"].mean(axis=1) if "successes" in data and data["successes"].size
+                   else np.zeros(len(steps)))
+        ik = data["ik_failures_per_episode"] if "ik_failures_per_episode" in data else np.zeros(0)
+    keep = current_evaluations(steps)              # a resumed run's re-made evaluations once
+    if len(ik) == len(steps):
+        ik = ik[keep]
+    steps, success = steps[keep], success[keep]
     # wall time at each evaluation, interpolated from SB3's progress.csv (time_elapsed per log line)
     # SB3 restarts time_elapsed at each --resume: later calls continue from the last reading
     # of the earlier one; the demonstrations' seconds (summary.json) come first
@@ -39,7 +57,9 @@ def load_curve(run: str | Path) -> dict:
                     last = elapsed
                     t_steps.append(float(row["time/total_timesteps"]))
                     t_wall.append(offset + elapsed)
-    wall = np.interp(steps, t_steps, t_wall)
+    # a call resumed from an older checkpoint logs its steps again: its rows supersede
+    rows = current_evaluations(t_steps)
+    wall = np.interp(steps, np.array(t_steps)[rows], np.array(t_wall)[rows])
     config = (run / "config.yml").read_text() if (run / "config.yml").exists() else ""
     env_id = next((line.split(":", 1)[1].strip() for line in config.splitlines() if line.startswith("env_id:")), "")
     algo = next((line.split(":", 1)[1].strip() for line in config.splitlines() if line.startswith("algo:")), "")
@@ -97,7 +117,8 @@ def _band(curves: list[tuple[np.ndarray, np.ndarray]], grid: np.ndarray):
 
 def plot_study(study_dir: str | Path, out: str | Path) -> Path:
     """A sweep's curves: success against decisions and against wall time, each configuration's
-    mean across seeds with its 95% band (``DIR/study.json`` names the run folders)."""
+    mean across seeds with its 95% band (``DIR/study.json`` names the run folders; the seeds
+    whose trial did not finish, its ``incomplete_seeds``, are left out as from its means)."""
     import json
 
     from arm6r_gym.plotting import pyplot
@@ -110,7 +131,9 @@ def plot_study(study_dir: str | Path, out: str | Path) -> Path:
     # and the sparse one dashed, so a study of modes x rewards reads at a glance
     modes = list(dict.fromkeys(c["env_id"].replace("Dense-", "-") for c in study["configurations"]))
     for c in study["configurations"]:
-        runs = [study_dir / "runs" / f"{c['algo']}_{c['env_id']}_s{seed}" for seed in c["seeds"]]
+        unfinished = c.get("incomplete_seeds") or {}          # not in the means: not in the bands either
+        runs = [study_dir / "runs" / f"{c['algo']}_{c['env_id']}_s{seed}" for seed in c["seeds"]
+                if str(seed) not in unfinished]
         curves = [load_curve(r) for r in runs if (r / "eval" / "evaluations.npz").exists()]
         if not curves:
             continue

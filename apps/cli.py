@@ -207,10 +207,15 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     from arm6r_gym.agents.sweep import format_study, run_sweep
 
     study = run_sweep(args.spec, args.out, address=args.address, resume=args.resume,
-                      max_concurrent=args.max_concurrent, report=args.report)
+                      max_concurrent=args.max_concurrent, report=args.report, force_spec=args.force_spec)
     print(format_study(study))
-    print(json.dumps({"study": f"{args.out}/study.json", "wall_time_s": round(study["wall_time_s"], 1)}))
-    return 0
+    print(json.dumps({"study": f"{args.out}/study.json", "wall_time_s": round(study["wall_time_s"], 1),
+                      "complete": study["complete"]}))
+    if study["interrupted_by"]:                   # the shell's code for death by that signal: 130, 143
+        import signal
+
+        return 128 + signal.Signals[study["interrupted_by"]].value
+    return 0 if study["complete"] else 1          # a trial failed or did not finish
 
 
 def cmd_urdf(args: argparse.Namespace) -> int:
@@ -385,6 +390,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--report", action="store_true",
                    help="train nothing: rewrite study.json/study.md from the run folders as they are "
                         "(e.g. the small files kept under results/sweeps/)")
+    p.add_argument("--force-spec", action="store_true",
+                   help="with --resume: accept a spec that differs from the sweep's spec.yml (the old one is "
+                        "kept as spec.N.yml; study.json marks runs whose config.yml differs from the new one)")
     p.set_defaults(func=cmd_sweep)
 
     p = sub.add_parser("urdf", help="export the URDF generated from a robot config (ROS, MoveIt, other simulators)",

@@ -44,10 +44,12 @@ def test_embedded_sweep_aggregates_run_folders_and_reports_a_failing_trial(tmp_p
     # EEDelta episodes last 100 steps: HER cannot sample at learning_starts=12, so its trials fail
     spec = _spec(tmp_path, envs=["Arm6RBallGraspViaPoint-v0", "Arm6RBallGraspEEDelta-v0"])
     r = _sweep(spec, "--out", tmp_path / "out", "--max-concurrent", 2, cwd=tmp_path)
-    assert r.returncode == 0, r.stderr[-3000:]
+    assert r.returncode == 1, "a trial failed: " + r.stderr[-3000:]
     assert r.stdout.startswith("| configuration |"), "stdout holds the result table"
     assert "trials finished" in r.stderr
     study = json.loads((tmp_path / "out" / "study.json").read_text())
+    assert study["complete"] is False and study["interrupted_trials"] == []
+    assert sorted(study["failed_trials"]) == [f"sac_Arm6RBallGraspEEDelta-v0_s{s}" for s in (1, 2)]
     ok, failed = study["configurations"]
     for seed in ("1", "2"):                       # independent truth: the run folders' own files
         with np.load(tmp_path / "out" / "runs" / f"sac_Arm6RBallGraspViaPoint-v0_s{seed}" / "eval" /
@@ -64,22 +66,57 @@ def test_embedded_sweep_aggregates_run_folders_and_reports_a_failing_trial(tmp_p
     assert (tmp_path / "c.png").stat().st_size > 10_000
 
 
-def test_killed_sweep_resumes_and_never_reruns_finished_trials(tmp_path):
-    spec = _spec(tmp_path, timesteps=400, seeds=[1])
+def _alive(procs) -> list:
+    import psutil
+
+    out = []
+    for proc in procs:
+        try:
+            if proc.is_running() and proc.status() != psutil.STATUS_ZOMBIE:
+                out.append(proc)
+        except psutil.Error:
+            pass
+    return out
+
+
+def test_a_sigkilled_driver_leaves_no_ray_process_and_its_sweep_resumes_never_rerunning_finished_trials(tmp_path):
+    """The driver alone is SIGKILLed (no handler runs): its GCS and raylet die with it (Ray's
+    parent-death signal), and the sweep's watchdog stops the rest by PID within seconds.
+    Before: Ray's dashboard and runtime-env agents (the latter listening) outlived it by
+    about a minute."""
+    import psutil
+
+    spec = _spec(tmp_path, timesteps=200, seeds=[1])
     out = tmp_path / "out"
-    p = subprocess.Popen([sys.executable, "-m", "arm6r_gym.apps.cli", "sweep", str(spec), "--out", str(out)],
-                         cwd=tmp_path, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    t0 = time.time()
-    while time.time() - t0 < 200 and not glob.glob(str(out / "runs" / "*" / "checkpoints" / "model_40_steps.zip")):
-        time.sleep(0.2)
-    os.killpg(p.pid, signal.SIGKILL)                  # the driver and the Ray processes it started
-    p.wait()
+    with open(tmp_path / "driver.err", "w") as err:
+        p = subprocess.Popen([sys.executable, "-m", "arm6r_gym.apps.cli", "sweep", str(spec), "--out", str(out)],
+                             cwd=tmp_path, start_new_session=True, stdout=subprocess.DEVNULL, stderr=err)
+    t0, tree = time.time(), {}
+    try:
+        while time.time() - t0 < 200 and not glob.glob(str(out / "runs" / "*" / "checkpoints" / "model_40_steps.zip")):
+            try:
+                tree.update({c.pid: c for c in psutil.Process(p.pid).children(recursive=True)})
+            except psutil.Error:
+                pass
+            time.sleep(0.2)
+        assert any("ImplicitFunc" in " ".join(c.cmdline()) for c in _alive(tree.values())), "a trial trains"
+        os.kill(p.pid, signal.SIGKILL)                    # the driver alone
+        t_kill = time.time()
+        p.wait(30)
+        while _alive(tree.values()) and time.time() - t_kill < 60:
+            time.sleep(0.1)
+        left, seconds = [c.pid for c in _alive(tree.values())], time.time() - t_kill
+    finally:
+        for proc in _alive(tree.values()):                # what a failed check left, by PID
+            proc.kill()
+    assert left == [] and seconds < 15, (left, seconds)
+    assert "watchdog: the driver" in (tmp_path / "driver.err").read_text()
     run = out / "runs" / "sac_Arm6RBallGraspViaPoint-v0_s1"
     assert not (run / "summary.json").exists(), "killed before the end"
     assert _sweep(spec, "--out", out, cwd=tmp_path).returncode == 2, "an existing sweep needs --resume"
     r = _sweep(spec, "--out", out, "--resume", cwd=tmp_path)
     assert r.returncode == 0, r.stderr[-3000:]
-    assert json.loads((run / "summary.json").read_text())["timesteps"] == 400
+    assert json.loads((run / "summary.json").read_text())["timesteps"] == 200
     assert len((run / "command.txt").read_text().splitlines()) == 2, "resumed, not restarted"
     mtime = (run / "summary.json").stat().st_mtime
     r = _sweep(spec, "--out", out, "--resume", cwd=tmp_path)
@@ -96,11 +133,14 @@ def _free_port() -> int:
 def test_sweep_joins_a_ray_head_on_loopback(tmp_path):
     port = _free_port()
     ray_bin = Path(sys.executable).with_name("ray")
+    # "0": Ray keeps the head on the given 127.0.0.1 (else it swaps in the interface address);
+    # the sweep sets it itself for a loopback --address
+    env = {**os.environ, "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER": "0"}
     head = subprocess.Popen([str(ray_bin), "start", "--head", "--node-ip-address=127.0.0.1", "--port", str(port),
-                             "--num-cpus", "2", "--disable-usage-stats", "--block"],
-                            start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                             "--num-cpus", "2", "--disable-usage-stats", "--include-dashboard=false", "--block"],
+                            start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
     try:
-        env = {**os.environ, "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER": "0"}
+        env.pop("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER")
         for _ in range(60):                              # wait for the head's GCS port
             with socket.socket() as s:
                 if s.connect_ex(("127.0.0.1", port)) == 0:
@@ -111,6 +151,11 @@ def test_sweep_joins_a_ray_head_on_loopback(tmp_path):
         assert r.returncode == 0, r.stderr[-3000:]
         study = json.loads((tmp_path / "out" / "study.json").read_text())
         assert len(study["configurations"][0]["final_success_per_seed"]) == 2
+        import psutil
+
+        listening = [(" ".join(p.cmdline())[:60], c.laddr) for p in psutil.Process(head.pid).children(recursive=True)
+                     for c in p.net_connections("inet") if c.status == psutil.CONN_LISTEN]
+        assert listening and all(laddr.ip in ("127.0.0.1", "::ffff:127.0.0.1") for _, laddr in listening), listening
     finally:                                             # stop the head by its process group, never `ray stop`
         os.killpg(head.pid, signal.SIGTERM)
         try:
