@@ -38,14 +38,17 @@ def test_readme_is_a_short_start_page():
     assert "![" in text and "docs/ball_grasp_quintic.gif" in text
 
 
-def test_readme_id_table_lists_every_registered_id():
+def test_readme_tables_name_every_task_and_mode_of_the_registry():
     from arm6r_gym import ENV_IDS
+    from arm6r_gym.envs.registry import MODES, REWARDS, TASKS
 
     text = (ROOT / "README.md").read_text()
-    listed = set(re.findall(r"^\| `(Arm6RBall\w+-v0)` \|", text, flags=re.M))
-    sparse = {i for i in ENV_IDS if not i.endswith("Dense-v0")}
-    assert listed == sparse, "the README's id table must list every sparse id (each has a …Dense-v0 twin)"
-    assert all(i.replace("-v0", "Dense-v0") in ENV_IDS for i in sparse)
+    tasks = set(re.findall(r"^\| `(\w+)` \| [^|]+ \| \[[^]]+\]\(docs/environments/[\w-]+\.md\) \|$", text, flags=re.M))
+    modes = set(re.findall(r"^\| `(\w+)` \| [^|]+ \| [^|]+ \|$", text, flags=re.M)) - tasks
+    assert tasks == set(TASKS) and modes == set(MODES)
+    assert "`Arm6RBall{Task}{Mode}-v0`" in text and "`Arm6RBall{Task}{Mode}Dense-v0`" in text
+    assert f"{len(ENV_IDS) // len(REWARDS)} pairs" in text
+    assert ENV_IDS == [f"Arm6RBall{t}{m}{s}-v0" for t in TASKS for m in MODES for s in REWARDS]
 
 
 def test_figures_the_docs_embed_are_regenerated_by_a_script():
