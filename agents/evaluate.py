@@ -15,6 +15,7 @@ import functools
 import gc
 import json
 import math
+import shutil
 import signal
 import sys
 import threading
@@ -435,7 +436,12 @@ def _write_video(path: str, frames: list[np.ndarray], fps: int = 20) -> None:
             else:
                 imageio.mimsave(tmp, frames, fps=fps, macro_block_size=8)
     except OSError as err:
-        message = f"{path}: cannot write the video ({err.strerror or err}); the results above are complete"
+        # ffmpeg's writer reports a full disk as a broken pipe followed by its command line
+        why = err.strerror or " ".join(str(err).split("FFMPEG COMMAND")[0].split())
+        with contextlib.suppress(OSError):
+            if shutil.disk_usage(path.parent).free < 2**20 and "space" not in why:
+                why += "; the disk is full"
+        message = f"{path}: cannot write the video ({why}); the results above are complete"
     else:
         message = None
     finally:

@@ -308,8 +308,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--timesteps", type=_positive_int, default=None,
                    help="total environment steps of the run (a resume continues up to it)")
     p.add_argument("--n-envs", type=_positive_int, default=None, help="override the number of parallel envs")
-    p.add_argument("--hp", nargs="*", default=[], metavar="KEY=VALUE",
-                   help="override hyperparameters, YAML-typed (e.g. learning_rate=3e-4)")
+    p.add_argument("--hp", nargs="*", action="extend", default=[], metavar="KEY=VALUE",
+                   help="override hyperparameters, YAML-typed (e.g. learning_rate=3e-4); a repeated --hp adds to "
+                        "the earlier ones")
     p.add_argument("--max-minutes", type=float, default=None,
                    help="stop after this much wall time, minutes (a positive number; leave it out for no limit), "
                         "in total over the run's calls (a --resume gets what the earlier calls left)")

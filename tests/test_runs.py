@@ -177,23 +177,23 @@ def _progress_eval_steps(run: Path) -> list[int]:
 
 def test_resume_after_a_kill_cuts_the_logs_back_to_the_checkpoint_and_counts_resumes(tmp_path):
     run = tmp_path / "run"
-    args = dict(env="Arm6RBallGraspViaPoint-v0", algo="sac", out=str(run), progress=False, checkpoint_freq=40,
+    args = dict(env="Arm6RBallGraspViaPoint-v0", algo="sac", out=str(run), progress=False, checkpoint_freq=20,
                 log_every=0)
-    train(TrainArgs(timesteps=60, hp=TINY, **args), argv=["arm6r", "train"])
-    # what a SIGKILL right after the evaluation at step 60 leaves: the checkpoint at 40, the
-    # logs up to 60, no final model, checkpoint or summary
-    for name in ("checkpoints/model_60_steps.zip", "checkpoints/model_replay_buffer_60_steps.pkl", "model.zip",
+    train(TrainArgs(timesteps=40, hp=[*TINY, "eval_freq=10"], **args), argv=["arm6r", "train"])
+    # what a kill while the checkpoint at 40 was written leaves (before atomic writes, a damaged
+    # zip; now no zip): the checkpoint at 20, the logs up to 40, no final model or summary
+    for name in ("checkpoints/model_40_steps.zip", "checkpoints/model_replay_buffer_40_steps.pkl", "model.zip",
                  "summary.json"):
         (run / name).unlink(missing_ok=True)
-    assert _eval_steps(run) == [20, 40, 60]
-    train(TrainArgs(timesteps=100, resume=True, **args), argv=["arm6r", "train", "--resume"])
-    assert _eval_steps(run) == [20, 40, 60, 80, 100], "the evaluation at 60 is kept once, not twice"
-    assert _progress_eval_steps(run) == [20, 40, 60, 80, 100]
+    assert _eval_steps(run) == [10, 20, 30, 40]
+    train(TrainArgs(timesteps=60, resume=True, **args), argv=["arm6r", "train", "--resume"])
+    assert _eval_steps(run) == [10, 20, 30, 40, 50, 60], "the evaluations at 30 and 40 are kept once, not twice"
+    assert _progress_eval_steps(run) == [10, 20, 30, 40, 50, 60]
     steps = [int(float(r["time/total_timesteps"])) for r in csv.DictReader(
         (run / "progress.csv").read_text().splitlines()) if r["time/total_timesteps"]]
     assert steps == sorted(steps)
     summary = json.loads((run / "summary.json").read_text())
-    assert summary["timesteps"] == 100 and summary["resumes"] == 1
+    assert summary["timesteps"] == 60 and summary["resumes"] == 1
 
 
 # -------------------------------------------------- 4. an unchanged command resumes
