@@ -115,7 +115,7 @@ class OverWallPlanner(PlannerPolicy):
         except UnreachablePose:
             return None
 
-    # ------------------------------------------------------------------ ViaPoint
+    # ------------------------------------------------------------------ the next target
     def _target(self, o: np.ndarray, goal: np.ndarray) -> tuple[np.ndarray, bool]:
         target, close = super()._target(o, goal)
         if self._phase(o) != "approach":
@@ -130,6 +130,7 @@ class OverWallPlanner(PlannerPolicy):
             return self._within_joint_step(o, self._closed_loop(o, target)), close
         return target, close
 
+    # ------------------------------------------------------------------ ViaPoint
     def _executed(self, o: np.ndarray, target: np.ndarray) -> np.ndarray:
         """The position the ViaPoint mode will go to when the grasp planner asks for ``target``."""
         mode: ViaPoint = self.mode

@@ -20,7 +20,7 @@ from arm6r_gym.agents import PlannerPolicy
 from arm6r_gym.agents.wall_planner import OverWallPlanner
 from arm6r_gym.envs.geometry import ArmShape, Box, point_box_distance, segment_box_distance
 from arm6r_gym.envs.observation import ROBOT_FIELDS, SLICES, ObservationTable
-from arm6r_gym.envs.robot import HOME_HAND_POSITION
+from arm6r_gym.envs.robot import HOME_HAND_POSITION, top_down_pose
 from arm6r_gym.envs.tasks.grasp import SpawnRegion
 from arm6r_gym.envs.tasks.wall import PARKED, BallOverWallTask
 from arm6r_gym.sim import Simulator
@@ -270,6 +270,21 @@ def test_the_registry_row_gives_eight_ids_and_the_planner_its_subclass():
     env = gym.make("Arm6RBallOverWallViaSequence-v0")
     assert env.unwrapped.action_mode.n_points == 5
     assert isinstance(PlannerPolicy(env), OverWallPlanner)
+    env.close()
+
+
+@pytest.mark.parametrize("interpolation", ["cubic", "quintic", "spline"])
+def test_the_planner_checks_the_trajectory_the_envs_robot_plans(interpolation):
+    env = gym.make("Arm6RBallOverWallViaSequence-v0", interpolation=interpolation)
+    planner = PlannerPolicy(env)
+    robot = env.unwrapped.robot
+    env.reset(seed=4)
+    q = robot.joints()[0]
+    points = [[0.45, 0.1, 0.28], [0.42, 0.2, 0.28], [0.40, 0.25, 0.1]]
+    ours = planner.planned(q, points, [1.0, 1.0, 1.0], "source")
+    theirs = robot.plan_through([top_down_pose(p, 0.0) for p in points], [1.0, 1.0, 1.0], q_start=q).trajectory
+    np.testing.assert_array_equal(ours.q, theirs.q)
+    assert ours.method == theirs.method == interpolation
     env.close()
 
 
