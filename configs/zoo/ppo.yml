@@ -114,6 +114,118 @@ Arm6RBallGraspJointDeltaDense-v0:
   policy: MultiInputPolicy
   policy_kwargs:
     net_arch: [128, 128]
+Arm6RBallOverWallViaPoint-v0:
+  batch_size: 128
+  clip_range: 0.2
+  ent_coef: 0.0
+  gae_lambda: 0.95
+  gamma: 0.95
+  learning_rate: 0.0003
+  n_envs: 2
+  n_epochs: 10
+  n_steps: 512
+  n_timesteps: 200000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [128, 128]
+Arm6RBallOverWallViaPointDense-v0:
+  batch_size: 128
+  clip_range: 0.2
+  ent_coef: 0.0
+  gae_lambda: 0.95
+  gamma: 0.95
+  learning_rate: 0.0003
+  n_envs: 2
+  n_epochs: 10
+  n_steps: 512
+  n_timesteps: 200000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [128, 128]
+Arm6RBallOverWallViaSequence-v0:
+  batch_size: 128
+  clip_range: 0.2
+  ent_coef: 0.0
+  gae_lambda: 0.95
+  gamma: 0.0
+  learning_rate: 0.0003
+  n_envs: 2
+  n_epochs: 10
+  n_steps: 512
+  n_timesteps: 200000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [128, 128]
+Arm6RBallOverWallViaSequenceDense-v0:
+  batch_size: 128
+  clip_range: 0.2
+  ent_coef: 0.0
+  gae_lambda: 0.95
+  gamma: 0.0
+  learning_rate: 0.0003
+  n_envs: 2
+  n_epochs: 10
+  n_steps: 512
+  n_timesteps: 200000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [128, 128]
+Arm6RBallOverWallEEDelta-v0:
+  batch_size: 128
+  clip_range: 0.2
+  ent_coef: 0.0
+  gae_lambda: 0.95
+  gamma: 0.95
+  learning_rate: 0.0003
+  n_envs: 2
+  n_epochs: 10
+  n_steps: 512
+  n_timesteps: 200000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [128, 128]
+Arm6RBallOverWallEEDeltaDense-v0:
+  batch_size: 128
+  clip_range: 0.2
+  ent_coef: 0.0
+  gae_lambda: 0.95
+  gamma: 0.95
+  learning_rate: 0.0003
+  n_envs: 2
+  n_epochs: 10
+  n_steps: 512
+  n_timesteps: 200000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [128, 128]
+Arm6RBallOverWallJointDelta-v0:
+  batch_size: 128
+  clip_range: 0.2
+  ent_coef: 0.0
+  gae_lambda: 0.95
+  gamma: 0.95
+  learning_rate: 0.0003
+  n_envs: 2
+  n_epochs: 10
+  n_steps: 512
+  n_timesteps: 200000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [128, 128]
+Arm6RBallOverWallJointDeltaDense-v0:
+  batch_size: 128
+  clip_range: 0.2
+  ent_coef: 0.0
+  gae_lambda: 0.95
+  gamma: 0.95
+  learning_rate: 0.0003
+  n_envs: 2
+  n_epochs: 10
+  n_steps: 512
+  n_timesteps: 200000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [128, 128]
 Arm6RBallPlaceViaPoint-v0:
   batch_size: 128
   clip_range: 0.2
@@ -213,6 +325,118 @@ Arm6RBallPlaceJointDelta-v0:
   policy_kwargs:
     net_arch: [128, 128]
 Arm6RBallPlaceJointDeltaDense-v0:
+  batch_size: 128
+  clip_range: 0.2
+  ent_coef: 0.0
+  gae_lambda: 0.95
+  gamma: 0.95
+  learning_rate: 0.0003
+  n_envs: 2
+  n_epochs: 10
+  n_steps: 512
+  n_timesteps: 200000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [128, 128]
+Arm6RBallInterceptViaPoint-v0:
+  batch_size: 128
+  clip_range: 0.2
+  ent_coef: 0.0
+  gae_lambda: 0.95
+  gamma: 0.95
+  learning_rate: 0.0003
+  n_envs: 2
+  n_epochs: 10
+  n_steps: 512
+  n_timesteps: 200000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [128, 128]
+Arm6RBallInterceptViaPointDense-v0:
+  batch_size: 128
+  clip_range: 0.2
+  ent_coef: 0.0
+  gae_lambda: 0.95
+  gamma: 0.95
+  learning_rate: 0.0003
+  n_envs: 2
+  n_epochs: 10
+  n_steps: 512
+  n_timesteps: 200000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [128, 128]
+Arm6RBallInterceptViaSequence-v0:
+  batch_size: 128
+  clip_range: 0.2
+  ent_coef: 0.0
+  gae_lambda: 0.95
+  gamma: 0.0
+  learning_rate: 0.0003
+  n_envs: 2
+  n_epochs: 10
+  n_steps: 512
+  n_timesteps: 200000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [128, 128]
+Arm6RBallInterceptViaSequenceDense-v0:
+  batch_size: 128
+  clip_range: 0.2
+  ent_coef: 0.0
+  gae_lambda: 0.95
+  gamma: 0.0
+  learning_rate: 0.0003
+  n_envs: 2
+  n_epochs: 10
+  n_steps: 512
+  n_timesteps: 200000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [128, 128]
+Arm6RBallInterceptEEDelta-v0:
+  batch_size: 128
+  clip_range: 0.2
+  ent_coef: 0.0
+  gae_lambda: 0.95
+  gamma: 0.95
+  learning_rate: 0.0003
+  n_envs: 2
+  n_epochs: 10
+  n_steps: 512
+  n_timesteps: 200000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [128, 128]
+Arm6RBallInterceptEEDeltaDense-v0:
+  batch_size: 128
+  clip_range: 0.2
+  ent_coef: 0.0
+  gae_lambda: 0.95
+  gamma: 0.95
+  learning_rate: 0.0003
+  n_envs: 2
+  n_epochs: 10
+  n_steps: 512
+  n_timesteps: 200000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [128, 128]
+Arm6RBallInterceptJointDelta-v0:
+  batch_size: 128
+  clip_range: 0.2
+  ent_coef: 0.0
+  gae_lambda: 0.95
+  gamma: 0.95
+  learning_rate: 0.0003
+  n_envs: 2
+  n_epochs: 10
+  n_steps: 512
+  n_timesteps: 200000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [128, 128]
+Arm6RBallInterceptJointDeltaDense-v0:
   batch_size: 128
   clip_range: 0.2
   ent_coef: 0.0

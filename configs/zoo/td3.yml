@@ -128,6 +128,132 @@ Arm6RBallGraspJointDeltaDense-v0:
   policy_kwargs:
     net_arch: [256, 256]
   train_freq: 1
+Arm6RBallOverWallViaPoint-v0:
+  batch_size: 256
+  buffer_size: 200000
+  gamma: 0.9
+  gradient_steps: 1
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 50000
+  noise_std: 0.1
+  noise_type: normal
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [256, 256]
+  replay_buffer_class: HerReplayBuffer
+  replay_buffer_kwargs: {n_sampled_goal: 4, goal_selection_strategy: future}
+  train_freq: 1
+Arm6RBallOverWallViaPointDense-v0:
+  batch_size: 256
+  buffer_size: 200000
+  gamma: 0.9
+  gradient_steps: 1
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 50000
+  noise_std: 0.1
+  noise_type: normal
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [256, 256]
+  train_freq: 1
+Arm6RBallOverWallViaSequence-v0:
+  batch_size: 256
+  buffer_size: 200000
+  gamma: 0.0
+  gradient_steps: 1
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 50000
+  noise_std: 0.1
+  noise_type: normal
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [256, 256]
+  train_freq: 1
+Arm6RBallOverWallViaSequenceDense-v0:
+  batch_size: 256
+  buffer_size: 200000
+  gamma: 0.0
+  gradient_steps: 1
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 50000
+  noise_std: 0.1
+  noise_type: normal
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [256, 256]
+  train_freq: 1
+Arm6RBallOverWallEEDelta-v0:
+  batch_size: 256
+  buffer_size: 200000
+  gamma: 0.95
+  gradient_steps: 1
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 300000
+  noise_std: 0.1
+  noise_type: normal
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [256, 256]
+  replay_buffer_class: HerReplayBuffer
+  replay_buffer_kwargs: {n_sampled_goal: 4, goal_selection_strategy: future}
+  train_freq: 1
+Arm6RBallOverWallEEDeltaDense-v0:
+  batch_size: 256
+  buffer_size: 200000
+  gamma: 0.95
+  gradient_steps: 1
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 300000
+  noise_std: 0.1
+  noise_type: normal
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [256, 256]
+  train_freq: 1
+Arm6RBallOverWallJointDelta-v0:
+  batch_size: 256
+  buffer_size: 200000
+  gamma: 0.95
+  gradient_steps: 1
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 300000
+  noise_std: 0.1
+  noise_type: normal
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [256, 256]
+  replay_buffer_class: HerReplayBuffer
+  replay_buffer_kwargs: {n_sampled_goal: 4, goal_selection_strategy: future}
+  train_freq: 1
+Arm6RBallOverWallJointDeltaDense-v0:
+  batch_size: 256
+  buffer_size: 200000
+  gamma: 0.95
+  gradient_steps: 1
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 300000
+  noise_std: 0.1
+  noise_type: normal
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [256, 256]
+  train_freq: 1
 Arm6RBallPlaceViaPoint-v0:
   batch_size: 256
   buffer_size: 200000
@@ -240,6 +366,132 @@ Arm6RBallPlaceJointDelta-v0:
   replay_buffer_kwargs: {n_sampled_goal: 4, goal_selection_strategy: future}
   train_freq: 1
 Arm6RBallPlaceJointDeltaDense-v0:
+  batch_size: 256
+  buffer_size: 200000
+  gamma: 0.95
+  gradient_steps: 1
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 300000
+  noise_std: 0.1
+  noise_type: normal
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [256, 256]
+  train_freq: 1
+Arm6RBallInterceptViaPoint-v0:
+  batch_size: 256
+  buffer_size: 200000
+  gamma: 0.9
+  gradient_steps: 1
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 50000
+  noise_std: 0.1
+  noise_type: normal
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [256, 256]
+  replay_buffer_class: HerReplayBuffer
+  replay_buffer_kwargs: {n_sampled_goal: 4, goal_selection_strategy: future}
+  train_freq: 1
+Arm6RBallInterceptViaPointDense-v0:
+  batch_size: 256
+  buffer_size: 200000
+  gamma: 0.9
+  gradient_steps: 1
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 50000
+  noise_std: 0.1
+  noise_type: normal
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [256, 256]
+  train_freq: 1
+Arm6RBallInterceptViaSequence-v0:
+  batch_size: 256
+  buffer_size: 200000
+  gamma: 0.0
+  gradient_steps: 1
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 50000
+  noise_std: 0.1
+  noise_type: normal
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [256, 256]
+  train_freq: 1
+Arm6RBallInterceptViaSequenceDense-v0:
+  batch_size: 256
+  buffer_size: 200000
+  gamma: 0.0
+  gradient_steps: 1
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 50000
+  noise_std: 0.1
+  noise_type: normal
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [256, 256]
+  train_freq: 1
+Arm6RBallInterceptEEDelta-v0:
+  batch_size: 256
+  buffer_size: 200000
+  gamma: 0.95
+  gradient_steps: 1
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 300000
+  noise_std: 0.1
+  noise_type: normal
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [256, 256]
+  replay_buffer_class: HerReplayBuffer
+  replay_buffer_kwargs: {n_sampled_goal: 4, goal_selection_strategy: future}
+  train_freq: 1
+Arm6RBallInterceptEEDeltaDense-v0:
+  batch_size: 256
+  buffer_size: 200000
+  gamma: 0.95
+  gradient_steps: 1
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 300000
+  noise_std: 0.1
+  noise_type: normal
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [256, 256]
+  train_freq: 1
+Arm6RBallInterceptJointDelta-v0:
+  batch_size: 256
+  buffer_size: 200000
+  gamma: 0.95
+  gradient_steps: 1
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 300000
+  noise_std: 0.1
+  noise_type: normal
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [256, 256]
+  replay_buffer_class: HerReplayBuffer
+  replay_buffer_kwargs: {n_sampled_goal: 4, goal_selection_strategy: future}
+  train_freq: 1
+Arm6RBallInterceptJointDeltaDense-v0:
   batch_size: 256
   buffer_size: 200000
   gamma: 0.95

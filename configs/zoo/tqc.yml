@@ -120,6 +120,124 @@ Arm6RBallGraspJointDeltaDense-v0:
     n_critics: 2
   tau: 0.02
   top_quantiles_to_drop_per_net: 2
+Arm6RBallOverWallViaPoint-v0:
+  batch_size: 256
+  buffer_size: 200000
+  gamma: 0.9
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 50000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [256, 256]
+    n_critics: 2
+  replay_buffer_class: HerReplayBuffer
+  replay_buffer_kwargs: {n_sampled_goal: 4, goal_selection_strategy: future}
+  tau: 0.02
+  top_quantiles_to_drop_per_net: 2
+Arm6RBallOverWallViaPointDense-v0:
+  batch_size: 256
+  buffer_size: 200000
+  gamma: 0.9
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 50000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [256, 256]
+    n_critics: 2
+  tau: 0.02
+  top_quantiles_to_drop_per_net: 2
+Arm6RBallOverWallViaSequence-v0:
+  batch_size: 256
+  buffer_size: 200000
+  gamma: 0.0
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 50000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [256, 256]
+    n_critics: 2
+  tau: 0.02
+  top_quantiles_to_drop_per_net: 2
+Arm6RBallOverWallViaSequenceDense-v0:
+  batch_size: 256
+  buffer_size: 200000
+  gamma: 0.0
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 50000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [256, 256]
+    n_critics: 2
+  tau: 0.02
+  top_quantiles_to_drop_per_net: 2
+Arm6RBallOverWallEEDelta-v0:
+  batch_size: 256
+  buffer_size: 200000
+  gamma: 0.95
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 300000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [256, 256]
+    n_critics: 2
+  replay_buffer_class: HerReplayBuffer
+  replay_buffer_kwargs: {n_sampled_goal: 4, goal_selection_strategy: future}
+  tau: 0.02
+  top_quantiles_to_drop_per_net: 2
+Arm6RBallOverWallEEDeltaDense-v0:
+  batch_size: 256
+  buffer_size: 200000
+  gamma: 0.95
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 300000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [256, 256]
+    n_critics: 2
+  tau: 0.02
+  top_quantiles_to_drop_per_net: 2
+Arm6RBallOverWallJointDelta-v0:
+  batch_size: 256
+  buffer_size: 200000
+  gamma: 0.95
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 300000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [256, 256]
+    n_critics: 2
+  replay_buffer_class: HerReplayBuffer
+  replay_buffer_kwargs: {n_sampled_goal: 4, goal_selection_strategy: future}
+  tau: 0.02
+  top_quantiles_to_drop_per_net: 2
+Arm6RBallOverWallJointDeltaDense-v0:
+  batch_size: 256
+  buffer_size: 200000
+  gamma: 0.95
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 300000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [256, 256]
+    n_critics: 2
+  tau: 0.02
+  top_quantiles_to_drop_per_net: 2
 Arm6RBallPlaceViaPoint-v0:
   batch_size: 256
   buffer_size: 200000
@@ -225,6 +343,124 @@ Arm6RBallPlaceJointDelta-v0:
   tau: 0.02
   top_quantiles_to_drop_per_net: 2
 Arm6RBallPlaceJointDeltaDense-v0:
+  batch_size: 256
+  buffer_size: 200000
+  gamma: 0.95
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 300000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [256, 256]
+    n_critics: 2
+  tau: 0.02
+  top_quantiles_to_drop_per_net: 2
+Arm6RBallInterceptViaPoint-v0:
+  batch_size: 256
+  buffer_size: 200000
+  gamma: 0.9
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 50000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [256, 256]
+    n_critics: 2
+  replay_buffer_class: HerReplayBuffer
+  replay_buffer_kwargs: {n_sampled_goal: 4, goal_selection_strategy: future}
+  tau: 0.02
+  top_quantiles_to_drop_per_net: 2
+Arm6RBallInterceptViaPointDense-v0:
+  batch_size: 256
+  buffer_size: 200000
+  gamma: 0.9
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 50000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [256, 256]
+    n_critics: 2
+  tau: 0.02
+  top_quantiles_to_drop_per_net: 2
+Arm6RBallInterceptViaSequence-v0:
+  batch_size: 256
+  buffer_size: 200000
+  gamma: 0.0
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 50000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [256, 256]
+    n_critics: 2
+  tau: 0.02
+  top_quantiles_to_drop_per_net: 2
+Arm6RBallInterceptViaSequenceDense-v0:
+  batch_size: 256
+  buffer_size: 200000
+  gamma: 0.0
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 50000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [256, 256]
+    n_critics: 2
+  tau: 0.02
+  top_quantiles_to_drop_per_net: 2
+Arm6RBallInterceptEEDelta-v0:
+  batch_size: 256
+  buffer_size: 200000
+  gamma: 0.95
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 300000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [256, 256]
+    n_critics: 2
+  replay_buffer_class: HerReplayBuffer
+  replay_buffer_kwargs: {n_sampled_goal: 4, goal_selection_strategy: future}
+  tau: 0.02
+  top_quantiles_to_drop_per_net: 2
+Arm6RBallInterceptEEDeltaDense-v0:
+  batch_size: 256
+  buffer_size: 200000
+  gamma: 0.95
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 300000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [256, 256]
+    n_critics: 2
+  tau: 0.02
+  top_quantiles_to_drop_per_net: 2
+Arm6RBallInterceptJointDelta-v0:
+  batch_size: 256
+  buffer_size: 200000
+  gamma: 0.95
+  learning_rate: 0.001
+  learning_starts: 500
+  n_envs: 1
+  n_timesteps: 300000
+  policy: MultiInputPolicy
+  policy_kwargs:
+    net_arch: [256, 256]
+    n_critics: 2
+  replay_buffer_class: HerReplayBuffer
+  replay_buffer_kwargs: {n_sampled_goal: 4, goal_selection_strategy: future}
+  tau: 0.02
+  top_quantiles_to_drop_per_net: 2
+Arm6RBallInterceptJointDeltaDense-v0:
   batch_size: 256
   buffer_size: 200000
   gamma: 0.95
