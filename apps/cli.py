@@ -22,7 +22,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
     if args.n < 1:
         raise ValueError(f"--n must be a positive integer, got {args.n}")
-    sections = ["kinematics", "env", "accuracy"] if args.only == "all" else [args.only]
+    sections = ["kinematics", "env", "tasks", "accuracy"] if args.only == "all" else [args.only]
     for section in sections:
         if section == "soak":
             print(bench.soak(progress=not args.quick))
@@ -36,6 +36,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
             print(bench.format_table(rows, "Kinematics and planning"))
         elif section == "env":
             print(bench.format_table(bench.bench_env(quick=args.quick), "Simulator and environments"))
+        elif section == "tasks":
+            print(bench.format_table(bench.bench_tasks(quick=args.quick), "Every task beside the ball grasp"))
         print()
     return 0
 
@@ -283,7 +285,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("bench", help="print the benchmark tables (ratios against same-run references)",
                        formatter_class=_HelpFormatter)
-    p.add_argument("--only", choices=["all", "kinematics", "env", "accuracy", "soak", "compare"],
+    p.add_argument("--only", choices=["all", "kinematics", "env", "tasks", "accuracy", "soak", "compare"],
                    default="kinematics",
                    help="which table to print (soak: long random-action runs, RSS and non-finite counts; compare: "
                         "EEDelta beside panda-gym and Fetch; neither is part of all)")

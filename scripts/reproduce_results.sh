@@ -37,6 +37,8 @@ fi
 
 # Benchmarks
 arm6r bench --only all | tee results/bench.md
+# every task beside the ball grasp in the same mode (steps/s, wall time per simulated second)
+arm6r bench --only tasks | tee results/bench_tasks.md
 # the pipeline's levers: the ramp, cheaper physics against the grasp, coarser setpoints, the overhead floor
 python benchmarks/pipeline_levers.py | tee results/pipeline_levers.md
 # beside panda-gym and Gymnasium-Robotics (builds their venv once; needs the package index)

@@ -335,5 +335,11 @@ def test_an_arm_whose_home_pose_meets_the_wall_is_refused_at_make(tmp_path):
 
 
 def test_the_docs_page_shows_the_tasks_observation_table():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("docs_conf", ROOT / "docs" / "conf.py")
+    conf = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(conf)
+    assert conf.generated_pages()["observation_OverWall.md"] == TABLE.markdown()
     page = (ROOT / "docs" / "environments" / "ball-over-wall.md").read_text()
-    assert TABLE.markdown() in page
+    assert "_generated/observation_OverWall.md" in page

@@ -10,12 +10,19 @@ speed and overhead), :mod:`.ik_vs_pybullet` (the closed-form IK beside PyBullet'
 
 from arm6r_gym.apps.bench.accuracy import accuracy_report
 from arm6r_gym.apps.bench.compare import bench_compare
-from arm6r_gym.apps.bench.env import bench_env, measure_mode, overhead_floor, overhead_floor_parts
+from arm6r_gym.apps.bench.env import (
+           bench_env,
+           bench_tasks,
+           measure_env,
+           measure_mode,
+           overhead_floor,
+           overhead_floor_parts,
+)
 from arm6r_gym.apps.bench.ik_vs_pybullet import bench_ik_vs_pybullet
 from arm6r_gym.apps.bench.kinematics import bench_kinematics
 from arm6r_gym.apps.bench.report import Row, format_table, machine_description, median_time
 from arm6r_gym.apps.bench.soak import soak
 
 __all__ = ["Row", "accuracy_report", "bench_compare", "bench_env", "bench_ik_vs_pybullet", "bench_kinematics",
-           "format_table", "machine_description", "measure_mode", "median_time", "overhead_floor",
-           "overhead_floor_parts", "soak"]
+           "bench_tasks", "format_table", "machine_description", "measure_env", "measure_mode", "median_time",
+           "overhead_floor", "overhead_floor_parts", "soak"]

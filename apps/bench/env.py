@@ -12,7 +12,8 @@ import numpy as np
 from arm6r_gym.apps.bench.report import Row, median_time
 from arm6r_gym.robot import Arm6R
 
-__all__ = ["bench_env", "measure_mode", "overhead_floor", "overhead_floor_parts", "raw_stepping", "run_policy"]
+__all__ = ["bench_env", "bench_tasks", "measure_env", "measure_mode", "overhead_floor", "overhead_floor_parts",
+           "raw_stepping", "run_policy"]
 
 
 def run_policy(env, n_steps: int, seed: int = 0, policy=None) -> tuple[float, float, int]:
@@ -50,15 +51,20 @@ def raw_stepping(n_physics_steps: int) -> float:
 
 
 def measure_mode(mode: str, n: int, use_policy: bool, metering: bool = True, **env_kwargs) -> dict:
-    """``n`` timed steps of ``Arm6RBallGrasp{mode}-v0`` (made with ``env_kwargs``), the
-    reference policy's or random actions, after two warm-up steps: wall s, simulated s,
-    steps, wall s inside stepSimulation (``physics``) and physics steps. ``metering`` False
-    turns the torque meter off (to measure what it costs)."""
+    """``n`` timed steps of ``Arm6RBallGrasp{mode}-v0`` (see :func:`measure_env`)."""
+    return measure_env(f"Arm6RBallGrasp{mode}-v0", n, use_policy, metering, **env_kwargs)
+
+
+def measure_env(env_id: str, n: int, use_policy: bool, metering: bool = True, **env_kwargs) -> dict:
+    """``n`` timed steps of ``env_id`` (made with ``env_kwargs``), the reference policy's or
+    random actions, after two warm-up steps: wall s, simulated s, steps, wall s inside
+    stepSimulation (``physics``) and physics steps. ``metering`` False turns the torque meter
+    off (to measure what it costs)."""
     import gymnasium as gym
 
     from arm6r_gym.agents import PlannerPolicy
 
-    env = gym.make(f"Arm6RBallGrasp{mode}-v0", **env_kwargs)
+    env = gym.make(env_id, **env_kwargs)
     sim = env.unwrapped.sim
     sim.metering = metering
     policy = PlannerPolicy(env) if use_policy else None
@@ -162,4 +168,36 @@ def bench_env(quick: bool = False) -> list[Row]:
                     "steps/s", "obs_mode='state', same run", state["steps"] / state["wall"],
                     f"image cost {1e3 * (image['wall'] - state['wall']) / n:.2f} ms per step"))
     rows.extend(bench_ik_vs_pybullet(n=200 if quick else 1000))
+    return rows
+
+
+def bench_tasks(quick: bool = False) -> list[Row]:
+    """Every task's cost beside the ball grasp's in the same mode, the same run: env steps per
+    second of each id under its reference policy, and the wall time per simulated second (the
+    tasks' steps last different simulated times, so that is the fair per-step comparison), each
+    the fastest of three runs."""
+    from arm6r_gym.envs.registry import MAX_EPISODE_STEPS, TASKS
+
+    n = {"ViaPoint": 20, "ViaSequence": 8, "EEDelta": 300, "JointDelta": 300}
+
+    def best(env_id: str, steps: int) -> dict:
+        # the fastest of three runs: this machine's speed wanders, the fastest run is the env's
+        runs = [measure_env(env_id, steps, use_policy=True) for _ in range(1 if quick else 3)]
+        return min(runs, key=lambda r: r["wall"] / r["sim_time"])
+
+    rows = []
+    for mode in MAX_EPISODE_STEPS:
+        steps = max(2, n[mode] // (4 if quick else 1))
+        grasp = best(f"Arm6RBallGrasp{mode}-v0", steps)
+        grasp_ms = 1e3 * grasp["wall"] / grasp["sim_time"]
+        for task in TASKS:
+            if task == "Grasp":
+                continue
+            m = best(f"Arm6RBall{task}{mode}-v0", steps)
+            rows.append(Row(f"Arm6RBall{task}{mode}-v0: env steps per second, reference policy ({steps} steps)",
+                            m["steps"] / m["wall"], "steps/s", f"Arm6RBallGrasp{mode}-v0, same run",
+                            grasp["steps"] / grasp["wall"]))
+            rows.append(Row(f"Arm6RBall{task}{mode}-v0: wall time per simulated second",
+                            1e3 * m["wall"] / m["sim_time"], "ms", f"Arm6RBallGrasp{mode}-v0, same run", grasp_ms,
+                            "at most 15% more (ratio ≥ 0.87)"))
     return rows
