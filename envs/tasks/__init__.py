@@ -17,7 +17,7 @@ import numpy as np
 from arm6r_gym import checks
 from arm6r_gym.envs.observation import ObsField
 
-__all__ = ["REWARD_TYPES", "Task"]
+__all__ = ["REWARD_TYPES", "Task", "first_unreachable", "unreachable_error"]
 
 #: The two reward shapes every task offers.
 REWARD_TYPES = ("sparse", "dense")
@@ -115,3 +115,27 @@ def info_field(info, key: str, shape) -> np.ndarray:
                          f"(goals of shape {shape})")
     values = np.array([float(i.get(key, 0.0)) if isinstance(i, dict) else 0.0 for i in infos])
     return values.reshape(shape)
+
+
+def first_unreachable(arm, points: np.ndarray, yaws=(0.0,)):
+    """The first top-down hand pose at ``points`` (N, 3) m, for each of ``yaws`` (rad) in turn,
+    with no IK solution within the arm's limits: (point, yaw, how many points fail at that
+    yaw), or None when the arm reaches them all."""
+    for yaw in yaws:
+        T = arm.pose(points[:, 0], points[:, 1], points[:, 2], np.pi, 0.0, yaw)
+        _, valid = arm.ik_batch(T)
+        missing = np.flatnonzero(~valid.any(axis=1))
+        if missing.size:
+            return points[missing[0]], float(yaw), int(missing.size)
+    return None
+
+
+def unreachable_error(what: str, region: str, found, n_points: int, option: str, hint: str = "") -> ValueError:
+    """The make-time error for a :func:`first_unreachable` finding: which pose, over which
+    region, and the task option that changes it."""
+    p, yaw, n_missing = found
+    return ValueError(
+        f"the {what} pose over the {region}, hand at ({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}) m "
+        f"pointing down with yaw {yaw:.2f} rad, has no IK solution within the joint limits "
+        f"({n_missing} of {n_points} grid points fail): give the task a {region} the "
+        f"arm reaches, task_kwargs={{'{option}': SpawnRegion(...)}}{hint}")

@@ -11,9 +11,9 @@ import numpy as np
 
 from arm6r_gym import checks
 from arm6r_gym.envs.observation import BALL_FIELDS
-from arm6r_gym.envs.tasks import Task
+from arm6r_gym.envs.tasks import Task, first_unreachable, unreachable_error
 
-__all__ = ["BALL", "BallGraspTask", "BallSpec", "SpawnRegion"]
+__all__ = ["BALL", "BallGraspTask", "BallSpec", "SpawnRegion", "check_grasp_poses"]
 
 
 @dataclass(frozen=True)
@@ -113,19 +113,7 @@ class BallGraspTask(Task):
     def check_reachable(self, arm) -> None:
         """Every top-down grasp, pre-grasp and lift pose over a grid of the spawn region (three
         yaws) has an IK solution within the arm's joint limits."""
-        points = self.spawn.grid(9, 9, self.ball_radius)
-        for yaw in (-np.pi, 0.0, np.pi / 2):
-            for dz, what in ((0.0, "grasp"), (PRE_GRASP_CLEARANCE, "pre-grasp"), (self.lift_height, "lift")):
-                T = arm.pose(points[:, 0], points[:, 1], points[:, 2] + dz, np.pi, 0.0, yaw)
-                _, valid = arm.ik_batch(T)
-                missing = np.flatnonzero(~valid.any(axis=1))
-                if missing.size:
-                    p = points[missing[0]] + [0.0, 0.0, dz]
-                    raise ValueError(
-                        f"the {what} pose over the spawn region, hand at ({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}) m "
-                        f"pointing down with yaw {yaw:.2f} rad, has no IK solution within the joint limits "
-                        f"({missing.size} of {len(points)} grid points fail): give the task a spawn region the "
-                        "arm reaches, task_kwargs={'spawn': SpawnRegion(...)}")
+        check_grasp_poses(self, arm, self.spawn, (-np.pi, 0.0, np.pi / 2), "spawn region", "spawn")
 
     def reset(self, rng: np.random.Generator) -> None:
         """Draw a ball position on the floor, place the ball there at rest and set the goal
@@ -160,3 +148,14 @@ class BallGraspTask(Task):
     def dense_terms(self, d, info_field):
         return (-d - self.hand_weight * info_field("hand_ball_distance")
                 - self.hold_weight * (1.0 - info_field("ball_held")))
+
+
+def check_grasp_poses(task: BallGraspTask, arm, region: SpawnRegion, yaws, region_name: str, option: str) -> None:
+    """The grasp, pre-grasp and lift poses of ``task``'s ball over a 9 × 9 grid of ``region``,
+    at each of ``yaws``, have in-limit IK solutions; else the make-time error naming the pose."""
+    points = region.grid(9, 9, task.ball_radius)
+    for yaw in yaws:
+        for dz, what in ((0.0, "grasp"), (PRE_GRASP_CLEARANCE, "pre-grasp"), (task.lift_height, "lift")):
+            found = first_unreachable(arm, points + [0.0, 0.0, dz], (yaw,))
+            if found:
+                raise unreachable_error(what, region_name, found, len(points), option)

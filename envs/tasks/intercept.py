@@ -20,7 +20,7 @@ from functools import cached_property
 import numpy as np
 
 from arm6r_gym import checks
-from arm6r_gym.envs.tasks.grasp import PRE_GRASP_CLEARANCE, BallGraspTask, BallSpec, SpawnRegion
+from arm6r_gym.envs.tasks.grasp import BallGraspTask, BallSpec, SpawnRegion, check_grasp_poses
 
 __all__ = ["INTERCEPT_BALL", "MIN_CATCH_TIME", "ROLL", "BallInterceptTask", "RollModel"]
 
@@ -243,19 +243,8 @@ class BallInterceptTask(BallGraspTask):
     def check_reachable(self, arm) -> None:
         """The grasp's check (grasp, pre-grasp and lift poses over a grid of the catch region)
         for every yaw a heading may ask (every 22.5°): the hand turns with the path."""
-        points = self.spawn.grid(9, 9, self.ball_radius)
-        for yaw in np.linspace(-np.pi, np.pi, 16, endpoint=False):
-            for dz, what in ((0.0, "grasp"), (PRE_GRASP_CLEARANCE, "pre-grasp"), (self.lift_height, "lift")):
-                T = arm.pose(points[:, 0], points[:, 1], points[:, 2] + dz, np.pi, 0.0, yaw)
-                _, valid = arm.ik_batch(T)
-                missing = np.flatnonzero(~valid.any(axis=1))
-                if missing.size:
-                    p = points[missing[0]] + [0.0, 0.0, dz]
-                    raise ValueError(
-                        f"the {what} pose over the catch region, hand at ({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}) m "
-                        f"pointing down with yaw {yaw:.2f} rad, has no IK solution within the joint limits "
-                        f"({missing.size} of {len(points)} grid points fail): give the task a catch region the "
-                        "arm reaches, task_kwargs={'catch_region': SpawnRegion(...)}")
+        check_grasp_poses(self, arm, self.spawn, np.linspace(-np.pi, np.pi, 16, endpoint=False), "catch region",
+                          "catch_region")
 
     def draw_path(self, rng: np.random.Generator) -> dict:
         """One path: catch point, heading (unit (3,)), catch speed and time, start point and

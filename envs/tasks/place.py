@@ -17,7 +17,7 @@ import numpy as np
 
 from arm6r_gym import checks
 from arm6r_gym.envs.observation import BALL_FIELDS
-from arm6r_gym.envs.tasks import Task, info_field
+from arm6r_gym.envs.tasks import Task, first_unreachable, info_field, unreachable_error
 from arm6r_gym.envs.tasks.grasp import BALL, PRE_GRASP_CLEARANCE, BallSpec, SpawnRegion
 
 __all__ = ["CARRY_HEIGHT", "FLOOR_BAND", "MAX_AIR_HEIGHT", "BallPlaceTask"]
@@ -161,18 +161,10 @@ class BallPlaceTask(Task):
         option = {"spawn region": "spawn", "goal region": "goal_region"}
         for region_name, region, z, what in asked:
             points = region.grid(9, 9, z)
-            for yaw in (-np.pi, 0.0, np.pi / 2):
-                T = arm.pose(points[:, 0], points[:, 1], points[:, 2], np.pi, 0.0, yaw)
-                _, valid = arm.ik_batch(T)
-                missing = np.flatnonzero(~valid.any(axis=1))
-                if missing.size:
-                    p = points[missing[0]]
-                    raise ValueError(
-                        f"the {what} pose over the {region_name}, hand at ({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}) m "
-                        f"pointing down with yaw {yaw:.2f} rad, has no IK solution within the joint limits "
-                        f"({missing.size} of {len(points)} grid points fail): give the task a {region_name} the "
-                        f"arm reaches, task_kwargs={{'{option[region_name]}': SpawnRegion(...)}}"
-                        + (" (or lower air_height)" if what == "air goal" else ""))
+            found = first_unreachable(arm, points, (-np.pi, 0.0, np.pi / 2))
+            if found:
+                raise unreachable_error(what, region_name, found, len(points), option[region_name],
+                                        " (or lower air_height)" if what == "air goal" else "")
 
     # ------------------------------------------------------------------ episode
     def reset(self, rng: np.random.Generator) -> None:
