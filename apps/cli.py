@@ -175,10 +175,11 @@ def cmd_compare(args: argparse.Namespace) -> int:
         raise ValueError(f"--n must be >= 1, got {args.n}")
     if args.json:
         _check_out(args.json, (".json",), args.force)
-    results = compare_planners(n=args.n, seed=args.seed, progress=not args.no_progress)
-    print(format_comparison(results))
-    if args.json:
-        atomic_write_text(args.json, json.dumps(results, indent=2) + "\n")
+    with _locks(args.json):
+        results = compare_planners(n=args.n, seed=args.seed, progress=not args.no_progress)
+        print(format_comparison(results))
+        if args.json:
+            atomic_write_text(args.json, json.dumps(results, indent=2) + "\n")
     return 0
 
 
@@ -227,7 +228,8 @@ def cmd_urdf(args: argparse.Namespace) -> int:
 
     check_output(args.out, args.force, (".urdf",))
     arm = Arm6R.from_yaml(args.robot_config) if args.robot_config else Arm6R.default()
-    atomic_write_text(args.out, build_urdf(arm))
+    with _locks(args.out):
+        atomic_write_text(args.out, build_urdf(arm))
     print(f"wrote {args.out} ({arm.name}: 6 revolute joints with limits, 2 prismatic fingers, inertias)")
     return 0
 

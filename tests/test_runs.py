@@ -366,3 +366,17 @@ def test_the_lock_api_names_the_holder_and_releases_at_exit(tmp_path):
     assert r.returncode == 9 and lock.exists()
     with hold_lock(target):
         pass
+
+
+@pytest.mark.parametrize("command,name", [(["urdf", "--out"], "arm.urdf"),
+                                          (["compare-planners", "--n", "1", "--no-progress", "--json"], "cmp.json")])
+def test_an_output_locked_by_another_process_is_refused_naming_it(tmp_path, command, name):
+    """urdf and compare-planners hold their output's lock as eval does: while another process
+    holds it, the command exits 2 naming that process and writes nothing."""
+    from arm6r_gym.files import hold_lock
+
+    out = tmp_path / name
+    with hold_lock(out):
+        r = subprocess.run([*CLI, *command, str(out)], cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 2 and f"in use by process {os.getpid()}" in r.stderr, r.stderr
+    assert not out.exists()
