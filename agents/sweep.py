@@ -19,7 +19,7 @@ seed-major (every configuration's first seed before any second one).
 
 Before Ray starts, every configuration's hyperparameters are resolved and checked as its
 trials will resolve them, and its environment is made with its ``env_kwargs``
-(:func:`check_configurations`): a typo fails in seconds, naming the file, the configuration
+(:func:`~arm6r_gym.agents.sweep_spec.check_configurations`): a typo fails in seconds, naming the file, the configuration
 and the key, not inside every trial. ``--resume`` skips finished trials (their summary says
 they reached ``timesteps`` or used their ``max_minutes``) and resumes the others from their
 checkpoints (their evaluations after that checkpoint are dropped first, so the re-run's
@@ -27,178 +27,41 @@ curve holds each timestep once); it refuses a spec that differs from the sweep's
 ``spec.yml`` unless ``force_spec``. A trial that fails is reported with its error; the
 others go on. SIGINT or SIGTERM stops the trials (resumable) and still writes the study.
 Afterwards ``DIR/study.json`` and ``DIR/study.md`` aggregate the run folders (see
-:func:`aggregate`); ``study["complete"]`` says whether every trial finished.
+:func:`~arm6r_gym.agents.study.aggregate`); ``study["complete"]`` says whether every trial finished.
 
 Ray stays out of the core install (``pip install -e ".[sweep]"``): nothing imports it until a
 sweep runs. The embedded instance is torn down when the driver exits, and by a watchdog
-process (:func:`watch_driver`) when the driver is killed.
+process (:func:`~arm6r_gym.agents.ray_local.watch_driver`) when the driver is killed.
 """
 
 from __future__ import annotations
 
 import contextlib
-import itertools
 import json
-import math
 import os
 import signal
-import subprocess
 import sys
 import threading
 import time
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from arm6r_gym.agents.hyperparams import ALGOS
-from arm6r_gym.envs.make import check_env_id
+from arm6r_gym.agents.ray_local import init_ray, stop_watchdog
+from arm6r_gym.agents.study import aggregate, format_study
+from arm6r_gym.agents.sweep_spec import (
+    SweepSpec,
+    Trial,
+    check_configurations,
+    load_spec,
+    spec_difference,
+    trial_args,
+    trial_state,
+)
 from arm6r_gym.files import atomic_write_text
-from arm6r_gym.yamlfile import load_yaml, short
+from arm6r_gym.yamlfile import short
 
-__all__ = ["SweepSpec", "Trial", "aggregate", "check_configurations", "ci95", "format_study", "load_spec",
-           "run_sweep", "spec_difference", "watch_driver"]
-
-_SPEC_KEYS = {"envs", "algos", "seeds", "timesteps", "max_minutes", "hp", "env_kwargs", "checkpoint_freq",
-              "seeds_per_env"}
-#: The address every process of the embedded Ray instance binds to and talks to.
-LOOPBACK = "127.0.0.1"
-
-
-@dataclass(frozen=True)
-class Trial:
-    env: str
-    algo: str
-    seed: int
-
-    @property
-    def name(self) -> str:
-        return f"{self.algo}_{self.env}_s{self.seed}"
-
-    @property
-    def config(self) -> str:
-        return f"{self.algo}_{self.env}"
-
-
-@dataclass
-class SweepSpec:
-    envs: list
-    algos: list
-    seeds: list
-    timesteps: int
-    max_minutes: float | None = None
-    hp: dict | None = None
-    env_kwargs: dict | None = None
-    checkpoint_freq: int = 10_000
-    seeds_per_env: dict | None = None
-
-    def seeds_of(self, env: str) -> list[int]:
-        return list((self.seeds_per_env or {}).get(env, self.seeds))
-
-    def trials(self) -> list[Trial]:
-        """Seed-major: every configuration's first seed runs before any second seed, so a
-        sweep stopped part-way has covered every configuration."""
-        seeds = sorted({s for e in self.envs for s in self.seeds_of(e)})
-        return [Trial(e, a, int(s)) for s, e, a in itertools.product(seeds, self.envs, self.algos)
-                if s in self.seeds_of(e)]
-
-
-def load_spec(path: str | Path) -> SweepSpec:
-    """Read and check a sweep spec; errors name the file and the key."""
-    data = load_yaml(path, "sweep spec")
-    if not isinstance(data, dict):
-        raise ValueError(f"{path}: expected a mapping with envs, algos, seeds, timesteps")
-    for key in data:
-        if key not in _SPEC_KEYS:
-            raise ValueError(f"{path}: key {short(key)}: unknown (known: {', '.join(sorted(_SPEC_KEYS))})")
-    for key in ("envs", "algos", "seeds", "timesteps"):
-        if key not in data:
-            raise ValueError(f"{path}: key '{key}': missing")
-    for key in ("envs", "algos", "seeds"):
-        if not isinstance(data[key], list) or not data[key]:
-            raise ValueError(f"{path}: key '{key}': expected a non-empty list, got {short(data[key])}")
-    _check_envs_and_algos(path, data)
-    if not all(isinstance(s, int) and not isinstance(s, bool) for s in data["seeds"]):
-        raise ValueError(f"{path}: key 'seeds': expected integers, got {short(data['seeds'])}")
-    _check_seeds_per_env(path, data)
-    if not isinstance(data["timesteps"], int) or data["timesteps"] < 1:
-        raise ValueError(f"{path}: key 'timesteps': expected a positive integer, got {short(data['timesteps'])}")
-    for key in ("hp", "env_kwargs"):
-        if data.get(key) is not None and not isinstance(data[key], dict):
-            raise ValueError(f"{path}: key '{key}': expected a mapping, got {short(data[key])}")
-    return SweepSpec(**data)
-
-
-def _check_envs_and_algos(path, data: dict) -> None:
-    for env in data["envs"]:
-        try:
-            check_env_id(env)
-        except ValueError as err:
-            raise ValueError(f"{path}: key 'envs': {err}") from None
-    for algo in data["algos"]:
-        if algo not in ALGOS:
-            raise ValueError(f"{path}: key 'algos': unknown algorithm {short(algo)} (known: {', '.join(ALGOS)})")
-
-
-def _check_seeds_per_env(path, data: dict) -> None:
-    per_env = data.get("seeds_per_env")
-    if per_env is None:
-        return
-    if not isinstance(per_env, dict):
-        raise ValueError(f"{path}: key 'seeds_per_env': expected a mapping of env ids to seeds")
-    for env, seeds in per_env.items():
-        if env not in data["envs"]:
-            raise ValueError(f"{path}: key 'seeds_per_env': {short(env)} is not one of the spec's envs")
-        if (not isinstance(seeds, list) or not seeds
-                or not all(isinstance(s, int) and not isinstance(s, bool) for s in seeds)):
-            raise ValueError(f"{path}: key 'seeds_per_env': {env}: expected a list of integers")
-
-
-def check_configurations(spec: SweepSpec, path: str | Path) -> None:
-    """Resolve every configuration's hyperparameters as a new trial of it will (the
-    algorithm's YAML entry, the spec's ``hp`` and ``env_kwargs`` on top, the trainer's
-    checks) and make its environment with its ``env_kwargs``, before Ray starts; a mistake
-    raises ValueError naming the spec file, the key and the configuration."""
-    from arm6r_gym.agents.hyperparams import algo_class, check_hyperparams, resolve_hyperparams
-    from arm6r_gym.envs.make import make_env
-
-    for env_id, algo in itertools.product(spec.envs, spec.algos):
-        config = f"configuration {algo}_{env_id}"
-        cls = algo_class(algo)
-        check_hyperparams(cls, spec.hp or {}, f"{path}: key 'hp'", config)
-        args = _trial_args(Trial(env_id, algo, 0), spec, Path("."), resume=False)
-        try:
-            hp = resolve_hyperparams(args, cls, Path(args.out))
-        except ValueError as err:
-            raise ValueError(f"{path}: {config}: {err}") from None
-        env_kwargs = {"interpolation": args.interpolation, **hp.get("env_kwargs", {})}
-        try:
-            make_env(env_id, **env_kwargs).close()
-        except (TypeError, ValueError, KeyError) as err:
-            message = " ".join(str(err).split()) or type(err).__name__
-            raise ValueError(f"{path}: key 'env_kwargs': {config}: {message}") from None
-
-
-def spec_difference(old: SweepSpec, new: SweepSpec) -> tuple[str, object, object] | None:
-    """The first key (``hp.learning_rate`` for a nested one) where two specs differ, with
-    its old and new values (``None`` where a key is absent); None when they are the same."""
-    def normal(spec):
-        d = dict(vars(spec))
-        for key in ("hp", "env_kwargs", "seeds_per_env"):
-            d[key] = d[key] or {}
-        return d
-
-    def first(a, b, prefix):
-        if isinstance(a, dict) and isinstance(b, dict):
-            for key in [*a, *(k for k in b if k not in a)]:
-                found = first(a.get(key), b.get(key), f"{prefix}{key}.")
-                if found:
-                    return found
-            return None
-        return None if a == b else (prefix[:-1], a, b)
-
-    return first(normal(old), normal(new), "")
-
+__all__ = ["run_sweep"]
 
 def _check_spec(spec_path, spec: SweepSpec, out: Path, force_spec: bool) -> Path | None:
     """Refuse (ValueError) a spec that differs from the sweep's own ``spec.yml`` unless
@@ -221,36 +84,6 @@ def _check_spec(spec_path, spec: SweepSpec, out: Path, force_spec: bool) -> Path
     print(f"arm6r sweep: --force-spec: key '{key}' was {short(was)}, now {short(now)}; the old spec is kept "
           f"as {out / f'spec.{n}.yml'}", file=sys.stderr)
     return out / f"spec.{n}.yml"
-
-
-def _trial_args(trial: Trial, spec: SweepSpec, out: Path, resume: bool):
-    from arm6r_gym.agents.train import TrainArgs
-
-    hp = [f"{k}={json.dumps(v)}" for k, v in (spec.hp or {}).items()]          # JSON is YAML
-    if spec.env_kwargs:
-        hp.append(f"env_kwargs={json.dumps(spec.env_kwargs)}")
-    return TrainArgs(env=trial.env, algo=trial.algo, out=str(out / "runs" / trial.name), timesteps=spec.timesteps,
-                     seed=trial.seed, hp=[] if resume else hp, max_minutes=spec.max_minutes, resume=resume,
-                     progress=False, log_every=0, checkpoint_freq=spec.checkpoint_freq,
-                     interpolation=(spec.env_kwargs or {}).get("interpolation", "quintic"))
-
-
-def trial_state(run: Path, timesteps: int, max_minutes: float | None = None) -> str:
-    """"done" (reached timesteps, or used its whole wall-clock budget), "partial" (has
-    checkpoints) or "new"."""
-    summary = run / "summary.json"
-    if summary.exists():
-        try:
-            s = json.loads(summary.read_text())
-        except json.JSONDecodeError:
-            s = {}
-        if s.get("timesteps", 0) >= timesteps:
-            return "done"
-        if max_minutes and s.get("wall_time_s", 0.0) >= 0.99 * 60.0 * max_minutes:
-            return "done"
-    if (run / "config.yml").exists() and any((run / "checkpoints").glob("model_*_steps.zip")):
-        return "partial"
-    return "new"
 
 
 def _drop_evaluations_after(run: Path, step: int) -> None:
@@ -298,129 +131,12 @@ def _run_trial(config: dict) -> None:
         from arm6r_gym.agents.callbacks import checkpoint_steps, list_checkpoints
 
         _drop_evaluations_after(run, checkpoint_steps(list_checkpoints(run / "checkpoints")[-1]))
-    train(_trial_args(trial, spec, out, resume=state == "partial"), argv=["arm6r", "sweep", trial.name])
+    train(trial_args(trial, spec, out, resume=state == "partial"), argv=["arm6r", "sweep", trial.name])
     summary = json.loads((run / "summary.json").read_text())
     tune.report({"timesteps": summary["timesteps"], "skipped": 0})
 
 
 # ------------------------------------------------------------------------ Ray, signals, teardown
-
-def _is_loopback(address: str) -> bool:
-    host = address.split("://")[-1].rsplit(":", 1)[0].strip("[]")
-    return host in ("127.0.0.1", "localhost", "::1")
-
-
-def _init_ray(address: str | None, num_cpus: int):
-    """Start the embedded instance on 127.0.0.1 (or join ``address``); returns the ray
-    module and the watchdog process (None when joining a cluster)."""
-    # Ray reads RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER when it is imported: set before the import,
-    # "0" makes its node address the given 127.0.0.1 (with "1", Linux's default, Ray swaps
-    # 127.0.0.1 for the machine's interface address and every process listens there)
-    if not address or _is_loopback(address):
-        os.environ["RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"] = "0"
-    os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")          # nothing talks to the outside
-    os.environ["TUNE_DISABLE_SIGINT_HANDLER"] = "1"                  # ours stops the sweep (_Signals)
-    import ray
-    import ray.util
-
-    if address:
-        os.environ.setdefault("RAY_AUTH_MODE", "token")
-        ray.init(address=address, log_to_driver=False)
-        return ray, None
-    if ray.util.get_node_ip_address() != LOOPBACK:
-        raise RuntimeError(f"Ray was imported before the sweep could keep it on {LOOPBACK}: an embedded instance "
-                           f"would listen on {ray.util.get_node_ip_address()}; set "
-                           "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER=0 in the environment")
-    watchdog = _start_watchdog()
-    try:
-        ray.init(address="local", num_cpus=num_cpus, include_dashboard=False, _node_ip_address=LOOPBACK,
-                 log_to_driver=False, configure_logging=False)
-    except BaseException:
-        _stop_watchdog(watchdog)
-        raise
-    return ray, watchdog
-
-
-def _start_watchdog() -> subprocess.Popen | None:
-    """A small process outside the driver's session that stops the Ray processes the driver
-    started when the driver dies, even by SIGKILL (see :func:`watch_driver`)."""
-    code = "import sys; from arm6r_gym.agents.sweep import watch_driver; watch_driver(int(sys.argv[1]))"
-    try:
-        proc = subprocess.Popen([sys.executable, "-c", code, str(os.getpid())], stdin=subprocess.PIPE,
-                                stdout=subprocess.PIPE, start_new_session=True)
-    except OSError as err:
-        print(f"arm6r sweep: warning: no watchdog ({err}): a killed driver leaves Ray's agents for a minute",
-              file=sys.stderr)
-        return None
-    proc.stdout.readline()                         # "ready": its first look at the driver's children
-    return proc
-
-
-def _stop_watchdog(proc: subprocess.Popen | None) -> None:
-    """Close the watchdog's pipe: it stops whatever Ray left (nothing, normally) and exits."""
-    if proc is None:
-        return
-    with contextlib.suppress(OSError):
-        proc.stdin.close()
-    try:
-        proc.wait(30)
-    except subprocess.TimeoutExpired:
-        proc.kill()
-        proc.wait(5)
-    proc.stdout.close()
-
-
-def watch_driver(driver_pid: int, period_s: float = 0.25) -> None:
-    """The sweep's watchdog: while its stdin is open, note every descendant of the driver
-    (the Ray processes: GCS, raylet, agents, workers, and their children); at end of file
-    (the driver closed it after ``ray.shutdown()``, or died) stop those still running,
-    each by its PID (SIGTERM, then SIGKILL after 3 s). A killed driver's GCS and raylet die
-    with it (Ray's own parent-death signal), its workers within seconds, but Ray's
-    dashboard and runtime-env agents would otherwise keep running, and listening, for
-    about a minute."""
-    import psutil
-
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
-        driver = psutil.Process(driver_pid)
-    except psutil.Error:
-        return
-    seen: dict[int, psutil.Process] = {}
-
-    def look() -> None:
-        with contextlib.suppress(psutil.Error):
-            for child in driver.children(recursive=True):
-                if child.pid != os.getpid():
-                    seen.setdefault(child.pid, child)
-
-    closed = threading.Event()
-
-    def wait_for_eof() -> None:
-        with contextlib.suppress(OSError):
-            while sys.stdin.buffer.read(4096):
-                pass
-        closed.set()
-
-    threading.Thread(target=wait_for_eof, daemon=True).start()
-    look()
-    print("ready", flush=True)
-    while not closed.wait(period_s):
-        look()
-    look()
-    died = not driver.is_running() or driver.status() == psutil.STATUS_ZOMBIE
-    left = [p for p in seen.values() if p.is_running() and p.status() != psutil.STATUS_ZOMBIE]
-    for p in left:
-        with contextlib.suppress(psutil.Error):
-            p.terminate()
-    _, alive = psutil.wait_procs(left, timeout=3)
-    for p in alive:
-        with contextlib.suppress(psutil.Error):
-            p.kill()
-    if left and died:
-        with contextlib.suppress(OSError):
-            print(f"arm6r sweep: watchdog: the driver {driver_pid} died; stopped the {len(left)} Ray processes it "
-                  "left", file=sys.stderr, flush=True)
-
 
 class _Signals:
     """SIGINT and SIGTERM while a sweep runs: the first one raises KeyboardInterrupt in the
@@ -509,7 +225,7 @@ def _tune(todo, spec, out, address, max_concurrent, signals: _Signals):
     errors = {}
     ray = watchdog = None
     try:
-        ray, watchdog = _init_ray(address, max_concurrent)
+        ray, watchdog = init_ray(address, max_concurrent)
         signals.install()
         from ray import tune
 
@@ -546,7 +262,7 @@ def _tune(todo, spec, out, address, max_concurrent, signals: _Signals):
             if ray is not None:
                 ray.shutdown()
         finally:
-            _stop_watchdog(watchdog)
+            stop_watchdog(watchdog)
             _record_errors(out, spec, todo, errors)
 
 
@@ -565,125 +281,3 @@ def _record_errors(out: Path, spec: SweepSpec, todo: list[Trial], errors: dict) 
 
 # ------------------------------------------------------------------------ aggregation
 
-def run_summary(run: Path) -> dict:
-    """One run folder's evaluation record: final success, decisions and wall seconds to 50%
-    and 90% (None when never reached), IK failures per episode at the last evaluation."""
-    from arm6r_gym.agents.curves import load_curve
-
-    try:
-        c = load_curve(run)
-    except FileNotFoundError:
-        return {"error": "no evaluations"}
-    out = {"timesteps": c["steps"].tolist(), "success": c["success"].tolist(),
-           "final_success": float(c["success"][-1]) if len(c["success"]) else None,
-           "final_ik_failures_per_episode": float(c["ik_failures"][-1]) if len(c["ik_failures"]) else None}
-    for level in (50, 90):
-        hit = np.flatnonzero(c["success"] >= level / 100)
-        out[f"decisions_to_{level}"] = int(c["steps"][hit[0]]) if len(hit) else None
-        out[f"wall_s_to_{level}"] = float(c["wall"][hit[0]]) if len(hit) else None
-    return out
-
-
-def ci95(values: list[float]) -> list[float] | None:
-    """95% t-interval of the mean success across seeds, within [0, 1] (None for fewer than two)."""
-    if len(values) < 2:
-        return None
-    from scipy import stats
-
-    m, sd, n = float(np.mean(values)), float(np.std(values, ddof=1)), len(values)
-    half = float(stats.t.ppf(0.975, n - 1)) * sd / math.sqrt(n)
-    return [max(0.0, m - half), min(1.0, m + half)]
-
-
-def _config_differences(run: Path, spec: SweepSpec) -> dict:
-    """The keys the spec sets (``hp``, ``env_kwargs``) whose value in the run's own
-    config.yml differs from the spec's: {key: the run's value}."""
-    path = run / "config.yml"
-    if not path.exists():
-        return {}
-    try:
-        config = load_yaml(path, "run config", allow_aliases=False)
-    except ValueError:
-        return {}
-    if not isinstance(config, dict):
-        return {}
-    want = dict(spec.hp or {})
-    if spec.env_kwargs:
-        want["env_kwargs"] = spec.env_kwargs
-    return {k: config.get(k) for k, v in want.items() if config.get(k) != v}
-
-
-def aggregate(out: str | Path, spec: SweepSpec) -> dict:
-    """``study.json``: one entry per configuration (env id, algo, env_kwargs, seeds) with the
-    final success mean and 95% CI across the seeds whose trial finished, per-seed figures
-    (``complete`` says whether the trial finished), the final success so far of those that
-    did not (``incomplete_seeds``, not in the mean), and any trial errors; at the top,
-    ``complete`` and the ``failed_trials`` (with their errors) and ``interrupted_trials``
-    (neither finished nor failed: stopped by a signal or a kill, or not run yet)."""
-    out = Path(out)
-    errors = json.loads((out / "errors.json").read_text()) if (out / "errors.json").exists() else {}
-    configs, failed, interrupted = [], {}, []
-    for env, algo in itertools.product(spec.envs, spec.algos):
-        per_seed = {}
-        for seed in spec.seeds_of(env):
-            trial = Trial(env, algo, int(seed))
-            run = out / "runs" / trial.name
-            summary = run_summary(run)
-            summary["complete"] = trial_state(run, spec.timesteps, spec.max_minutes) == "done"
-            if not summary["complete"]:
-                summary.pop("error", None)               # "no evaluations" (yet) is no error of a run not done
-                if trial.name in errors:
-                    summary["error"] = failed[trial.name] = errors[trial.name]
-                else:
-                    interrupted.append(trial.name)
-            differs = _config_differences(run, spec)
-            if differs:
-                summary["config_differs_from_spec"] = differs
-            per_seed[str(seed)] = summary
-        done = {k: v for k, v in per_seed.items() if v["complete"]}
-        finals = [s["final_success"] for s in done.values() if s.get("final_success") is not None]
-        iks = [s["final_ik_failures_per_episode"] for s in done.values()
-               if s.get("final_ik_failures_per_episode") is not None]
-        configs.append({
-            "env_id": env, "algo": algo, "env_kwargs": spec.env_kwargs or {}, "seeds": spec.seeds_of(env),
-            "final_success_mean": float(np.mean(finals)) if finals else None,
-            "final_success_ci95": ci95(finals),
-            "final_success_per_seed": {k: v.get("final_success") if v["complete"] else None
-                                       for k, v in per_seed.items()},
-            "incomplete_seeds": {k: v.get("final_success") for k, v in per_seed.items() if not v["complete"]},
-            "ik_failures_per_episode": float(np.mean(iks)) if iks else None,
-            "per_seed": per_seed,
-            "errors": {k: v["error"] for k, v in per_seed.items() if "error" in v},
-            "seeds_whose_config_differs_from_spec": [k for k, v in per_seed.items()
-                                                     if "config_differs_from_spec" in v],
-        })
-    return {"spec": vars(spec), "complete": not failed and not interrupted, "failed_trials": failed,
-            "interrupted_trials": interrupted, "configurations": configs}
-
-
-def format_study(study: dict) -> str:
-    """The study as a Markdown table (a line after it lists what did not finish)."""
-    def fmt(v, pattern="{:.0f}"):
-        return "never" if v is None else pattern.format(v)
-
-    rows = ["| configuration | seeds | final success (mean, 95% CI) | decisions to 90% (per seed) | "
-            "minutes to 90% (per seed) | IK failures / episode | errors |", "|---|---:|---|---|---|---:|---|"]
-    for c in study["configurations"]:
-        ci = c["final_success_ci95"]
-        mean = "—" if c["final_success_mean"] is None else f"{100 * c['final_success_mean']:.0f}%"
-        ci_text = f" ({100 * ci[0]:.0f}–{100 * ci[1]:.0f})" if ci else ""
-        d90 = ", ".join(fmt(s.get("decisions_to_90")) for s in c["per_seed"].values())
-        w90 = ", ".join(fmt(None if s.get("wall_s_to_90") is None else s["wall_s_to_90"] / 60, "{:.1f}")
-                        for s in c["per_seed"].values())
-        ik = "—" if c["ik_failures_per_episode"] is None else f"{c['ik_failures_per_episode']:.2f}"
-        errors = "; ".join(f"seed {k}: {v}" for k, v in c["errors"].items()) or ""
-        unfinished = c.get("incomplete_seeds") or {}
-        seeds = f"{len(c['seeds']) - len(unfinished)} of {len(c['seeds'])}" if unfinished else f"{len(c['seeds'])}"
-        rows.append(f"| {c['algo']} {c['env_id']} | {seeds} | {mean}{ci_text} | {d90} | {w90} | {ik} | "
-                    f"{errors} |")
-    if not study.get("complete", True):
-        by = f" (stopped by {study['interrupted_by']})" if study.get("interrupted_by") else ""
-        rows += ["", f"Incomplete{by}: failed {', '.join(study['failed_trials']) or 'none'}; not finished "
-                     f"{', '.join(study['interrupted_trials']) or 'none'} (not in the means; --resume continues "
-                     "them)."]
-    return "\n".join(rows)

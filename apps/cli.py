@@ -207,7 +207,8 @@ def cmd_gui(args: argparse.Namespace) -> int:
 def cmd_sweep(args: argparse.Namespace) -> int:
     import json
 
-    from arm6r_gym.agents.sweep import format_study, run_sweep
+    from arm6r_gym.agents.study import format_study
+    from arm6r_gym.agents.sweep import run_sweep
 
     study = run_sweep(args.spec, args.out, address=args.address, resume=args.resume,
                       max_concurrent=args.max_concurrent, report=args.report, force_spec=args.force_spec)

@@ -84,7 +84,7 @@ def study_table(name: str = "study") -> str:
     """Per configuration: the final models on 100 unseen episodes (mean and 95% CI across the
     seeds run so far, each seed's figure), the training evaluations' decisions and minutes
     to 90% per seed, and the unseen episodes' IK failures and decisions per episode."""
-    from arm6r_gym.agents.sweep import ci95  # the sweep's own interval, on the unseen figures
+    from arm6r_gym.agents.study import ci95  # the sweep's own interval, on the unseen figures
 
     folder = R / "sweeps" / name
     study = json.loads((folder / "study.json").read_text())

@@ -172,14 +172,14 @@ def test_sweep_joins_a_ray_head_on_loopback(tmp_path):
     ({"seeds_per_env": {"Arm6RBallGraspViaPoint-v0": [1.5]}}, "list of integers"),
 ])
 def test_bad_sweep_specs_are_refused_before_ray_starts(tmp_path, change, message):
-    from arm6r_gym.agents.sweep import load_spec
+    from arm6r_gym.agents.sweep_spec import load_spec
 
     with pytest.raises(ValueError, match=message):
         load_spec(_spec(tmp_path, **change))
 
 
 def test_trials_run_seed_major_with_per_env_seeds(tmp_path):
-    from arm6r_gym.agents.sweep import load_spec
+    from arm6r_gym.agents.sweep_spec import load_spec
 
     a, b = "Arm6RBallGraspViaPoint-v0", "Arm6RBallGraspEEDelta-v0"
     spec = load_spec(_spec(tmp_path, envs=[a, b], seeds=[1, 2], seeds_per_env={a: [1, 2, 3]}))
@@ -194,7 +194,7 @@ def test_ray_stays_out_of_the_core_import():
 
 
 def test_a_trial_that_used_its_wall_clock_budget_is_done(tmp_path):
-    from arm6r_gym.agents.sweep import trial_state
+    from arm6r_gym.agents.sweep_spec import trial_state
 
     run = tmp_path / "run"
     (run / "checkpoints").mkdir(parents=True)
