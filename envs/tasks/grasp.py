@@ -13,7 +13,7 @@ from arm6r_gym import checks
 from arm6r_gym.envs.observation import BALL_FIELDS
 from arm6r_gym.envs.tasks import Task, first_unreachable, unreachable_error
 
-__all__ = ["BALL", "BallGraspTask", "BallSpec", "SpawnRegion", "check_grasp_poses"]
+__all__ = ["BALL", "BallGraspTask", "BallReadings", "BallSpec", "SpawnRegion", "check_grasp_poses"]
 
 
 @dataclass(frozen=True)
@@ -77,7 +77,30 @@ class SpawnRegion:
                          np.full(r.size, z)], axis=1)
 
 
-class BallGraspTask(Task):
+class BallReadings:
+    """What every ball task reads of its ball (``self.ball``, ``self.ball_radius``,
+    ``self.sim``): its state, whether the fingers hold it, the achieved goal and the ball's
+    rows of the observation."""
+
+    def ball_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """The ball's position (3,) m and velocity (3,) m/s."""
+        return self.sim.scene.body_state(self.ball)
+
+    def ball_held(self) -> bool:
+        """Both finger pads touch the ball, and it lies between them (the gap is wider than its
+        radius: closed fingertips pressing on its top touch it too, but hold nothing)."""
+        scene = self.sim.scene
+        return bool(scene.gripper_opening() > self.ball_radius and scene.fingers_touch(self.ball))
+
+    def achieved_goal(self) -> np.ndarray:
+        return self.ball_state()[0]
+
+    def observe(self, hand_pose: np.ndarray) -> dict[str, np.ndarray]:
+        ball, ball_v = self.ball_state()
+        return {"ball": ball, "ball_velocity": ball_v, "ball_from_hand": ball - hand_pose[:3, 3]}
+
+
+class BallGraspTask(BallReadings, Task):
     """Lift the ball ``lift_height`` m above where it spawned.
 
     Success: the ball within ``distance_threshold`` m of the goal. Rewards (vectorised
@@ -122,23 +145,6 @@ class BallGraspTask(Task):
         self.goal = self.ball_start + np.array([0.0, 0.0, self.lift_height])
         if self.sim is not None:
             self.sim.scene.place(self.ball, self.ball_start)
-
-    def ball_state(self) -> tuple[np.ndarray, np.ndarray]:
-        """The ball's position (3,) m and velocity (3,) m/s."""
-        return self.sim.scene.body_state(self.ball)
-
-    def ball_held(self) -> bool:
-        """Both finger pads touch the ball, and it lies between them (the gap is wider than its
-        radius: closed fingertips pressing on its top touch it too, but hold nothing)."""
-        scene = self.sim.scene
-        return bool(scene.gripper_opening() > self.ball_radius and scene.fingers_touch(self.ball))
-
-    def achieved_goal(self) -> np.ndarray:
-        return self.ball_state()[0]
-
-    def observe(self, hand_pose: np.ndarray) -> dict[str, np.ndarray]:
-        ball, ball_v = self.ball_state()
-        return {"ball": ball, "ball_velocity": ball_v, "ball_from_hand": ball - hand_pose[:3, 3]}
 
     def step_info(self, parts: dict[str, np.ndarray], info: dict) -> None:
         info["hand_ball_distance"] = math.hypot(*parts["ball_from_hand"].tolist())

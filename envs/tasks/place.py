@@ -18,7 +18,7 @@ import numpy as np
 from arm6r_gym import checks
 from arm6r_gym.envs.observation import BALL_FIELDS
 from arm6r_gym.envs.tasks import Task, first_unreachable, info_field, unreachable_error
-from arm6r_gym.envs.tasks.grasp import BALL, PRE_GRASP_CLEARANCE, BallSpec, SpawnRegion
+from arm6r_gym.envs.tasks.grasp import BALL, PRE_GRASP_CLEARANCE, BallReadings, BallSpec, SpawnRegion
 
 __all__ = ["CARRY_HEIGHT", "FLOOR_BAND", "MAX_AIR_HEIGHT", "BallPlaceTask"]
 
@@ -57,7 +57,7 @@ def _check_region(name: str, region) -> SpawnRegion:
     return region
 
 
-class BallPlaceTask(Task):
+class BallPlaceTask(BallReadings, Task):
     """Bring the ball from where it lies to a goal drawn in ``goal_region``.
 
     Goals: with probability ``goal_in_air_probability`` in the air, the ball's centre
@@ -188,25 +188,9 @@ class BallPlaceTask(Task):
             self.sim.scene.place(self.ball, self.ball_start)
             self.sim.scene.place(self.marker, self.goal)
 
-    def ball_state(self) -> tuple[np.ndarray, np.ndarray]:
-        """The ball's position (3,) m and velocity (3,) m/s."""
-        return self.sim.scene.body_state(self.ball)
-
-    def ball_held(self) -> bool:
-        """Both finger pads touch the ball, which lies between them (as the grasp's)."""
-        scene = self.sim.scene
-        return bool(scene.gripper_opening() > self.ball_radius and scene.fingers_touch(self.ball))
-
     def ball_touched(self) -> bool:
         """Some link of the arm (a finger or any other) touches the ball."""
         return len(self.sim.scene.arm_contacts(self.ball)) > 0
-
-    def achieved_goal(self) -> np.ndarray:
-        return self.ball_state()[0]
-
-    def observe(self, hand_pose: np.ndarray) -> dict[str, np.ndarray]:
-        ball, ball_v = self.ball_state()
-        return {"ball": ball, "ball_velocity": ball_v, "ball_from_hand": ball - hand_pose[:3, 3]}
 
     def step_info(self, parts: dict[str, np.ndarray], info: dict) -> None:
         info["hand_ball_distance"] = math.hypot(*parts["ball_from_hand"].tolist())
