@@ -261,7 +261,8 @@ def _signalled_sweep(folder: Path, sig: int, to_group: bool) -> dict:
             seen.update(_tree(p.pid))
             for proc in _alive(seen.values()):
                 with contextlib.suppress(psutil.Error):
-                    names[proc.pid] = " ".join(proc.cmdline())[:80]
+                    cmd = proc.cmdline()           # the program's own name first, wherever it is installed
+                    names[proc.pid] = " ".join([Path(cmd[0]).name, *cmd[1:]] if cmd else [proc.name()])[:80]
                     for c in proc.net_connections(kind="inet"):
                         sockets.add((proc.pid, c.status, c.laddr, c.raddr or None))
             if evaluated is None and glob.glob(str(out / "runs/*/eval/evaluations.npz")):
