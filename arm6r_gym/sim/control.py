@@ -7,6 +7,7 @@ the renderer and :attr:`Simulator.debug` the GUI's items."""
 from __future__ import annotations
 
 import contextlib
+import functools
 import math
 import time
 from collections.abc import Callable
@@ -101,15 +102,11 @@ class Simulator:
         self._finger_control = fast["setJointMotorControl2"]
         arm_control = fast["setJointMotorControlArray"]
         body, joints = self.scene.arm_body, self.scene.joint_ids
-        kps, kds, forces = [self.kp] * 6, [self.kd] * 6, list(arm.max_effort)
-
-        def control(targetPositions, targetVelocities):        # noqa: N803  (PyBullet's names)
-            self._sent = targetPositions
-            arm_control(body, joints, pybullet.POSITION_CONTROL, targetPositions=targetPositions,
-                        targetVelocities=targetVelocities, positionGains=kps, velocityGains=kds, forces=forces)
-
         #: setpoints for the six arm motors, gains and effort bound once (the stepping path's call)
-        self._control = control
+        self._control = functools.partial(arm_control, body, joints, pybullet.POSITION_CONTROL,
+                                          positionGains=[self.kp] * 6, velocityGains=[self.kd] * 6,
+                                          forces=list(arm.max_effort))
+        #: the joint position setpoints last sent to the motors (bias included), for recordings
         self._sent = [0.0] * 6
         self._finger_target = arm.gripper.max_opening / 2
         self._finger_commanded = False
@@ -200,8 +197,8 @@ class Simulator:
         """
         qd = np.zeros(6) if qd is None else qd
         self._q_goal = np.asarray(q, dtype=float).copy()
-        self._control(targetPositions=(self._q_goal + self._bias).tolist(),
-                      targetVelocities=np.asarray(qd, dtype=float).tolist())
+        self._sent = (self._q_goal + self._bias).tolist()
+        self._control(targetPositions=self._sent, targetVelocities=np.asarray(qd, dtype=float).tolist())
 
     def set_gripper_opening(self, opening: float) -> None:
         """Drive the fingers towards a gap of ``opening`` m at the configured speed and force."""
@@ -236,7 +233,7 @@ class Simulator:
             q_targets = (np.asarray(q_targets, dtype=float) + self._bias).tolist()
         measured, taus, qds = [], [], []
         recording = meter.records is not None
-        sent = [] if recording else None
+        sent, current = ([] if recording else None), self._sent
         metering = self.metering or recording
         callbacks, phase = self._callbacks, self._period_step
         contacts, contact_points, dt = self._contacts, self.scene.fast["getContactPoints"], self.physics_dt
@@ -246,7 +243,8 @@ class Simulator:
         for k in range(n):
             if q_targets is not None and k % every == 0:
                 j = k // every
-                control(targetPositions=q_targets[j], targetVelocities=qd_targets[j])
+                current = q_targets[j]
+                control(targetPositions=current, targetVelocities=qd_targets[j])
             t0 = clock()
             step()
             stepping += clock() - t0
@@ -259,7 +257,7 @@ class Simulator:
                 taus.append(tau)
                 qds.append(qd)
                 if recording:
-                    sent.append(self._sent)
+                    sent.append(current)
             elif boundary or k == n - 1:
                 states = states_of(body, joints)
             if boundary:
@@ -268,6 +266,7 @@ class Simulator:
                 self.scene.changed()
                 for callback in list(callbacks):
                     callback()
+        self._sent = current
         if taus:
             meter.update(np.array(taus), np.array(qds), self.physics_dt,
                          np.array(sent) if recording else None)
