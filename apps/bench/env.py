@@ -200,4 +200,14 @@ def bench_tasks(quick: bool = False) -> list[Row]:
             rows.append(Row(f"Arm6RBall{task}{mode}-v0: wall time per simulated second",
                             1e3 * m["wall"] / m["sim_time"], "ms", f"Arm6RBallGrasp{mode}-v0, same run", grasp_ms,
                             "at most 15% more (ratio ≥ 0.87)"))
+            for part, inside in (("inside", True), ("outside", False)):
+                rows.append(Row(f"Arm6RBall{task}{mode}-v0: µs per physics step {part} stepSimulation",
+                                _per_physics_step(m, inside), "µs", f"Arm6RBallGrasp{mode}-v0, same run",
+                                _per_physics_step(grasp, inside)))
     return rows
+
+
+def _per_physics_step(m: dict, inside: bool) -> float:
+    """µs per physics step of a :func:`measure_env` result, inside stepSimulation or outside it."""
+    wall = m["physics"] if inside else m["wall"] - m["physics"]
+    return 1e6 * wall / m["physics_steps"]

@@ -103,7 +103,7 @@ class ContactMeter:
     every physics step while the simulator watches that body (:meth:`Simulator.watch_contacts`):
     the physics steps with any contact, the link of the first contact (-1: the base; None: no
     contact yet) and the impulse, Σ normal force · Δt over the contact points (N·s). ``reset``
-    starts a new window."""
+    starts a new window; ``body`` may be pointed at another body between windows."""
 
     __slots__ = ("body", "steps", "first_link", "impulse")
 

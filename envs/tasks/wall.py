@@ -149,12 +149,13 @@ class BallOverWallTask(BallGraspTask):
                              (self.levels[0] / 2, self.width / 2, self.height[1] / 2), 0.0, 0)
         self.touched = False
         self.walls: list[int] = []
-        self.meters = []
+        #: the arm's contacts with this episode's wall (the parked boxes are out of reach)
+        self.meter = None
         if sim is not None:
             full = self.height[1]
             for t in self.levels:
                 self.walls.append(sim.scene.add_box((t / 2, self.width / 2, full / 2), PARKED, WALL_COLOR))
-            self.meters = [sim.watch_contacts(body) for body in self.walls]
+            self.meter = sim.watch_contacts(self.walls[0])
         self.check_room()
 
     # ------------------------------------------------------------------ make time
@@ -264,8 +265,8 @@ class BallOverWallTask(BallGraspTask):
                     scene.place(body, sunk, orientation=quaternion)
                 else:
                     scene.place(body, PARKED)
-            for meter in self.meters:
-                meter.reset()
+            self.meter.body = self.walls[w.level]
+            self.meter.reset()
 
     @property
     def wall_body(self) -> int | None:
@@ -280,7 +281,7 @@ class BallOverWallTask(BallGraspTask):
 
     def step_info(self, parts: dict[str, np.ndarray], info: dict) -> None:
         super().step_info(parts, info)
-        meter = self.meters[self.wall.level]
+        meter = self.meter
         info["wall_contacts"] = meter.steps
         info["wall_first_link"] = -2 if meter.first_link is None else meter.first_link
         info["wall_impulse"] = meter.impulse
