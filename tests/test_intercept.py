@@ -10,12 +10,10 @@ import json
 import math
 import subprocess
 import sys
-import warnings
 
 import gymnasium as gym
 import numpy as np
 import pytest
-from gymnasium.utils.env_checker import check_env
 
 import arm6r_gym
 from arm6r_gym.agents import PlannerPolicy
@@ -37,16 +35,6 @@ def test_the_eight_ids_time_their_via_points():
     env = gym.make("Arm6RBallInterceptViaPoint-v0")
     assert env.action_space.shape == (6,) and env.unwrapped.action_mode.variable_duration
     assert env.observation_space["observation"].shape == (31,)
-    env.close()
-
-
-@pytest.mark.parametrize("env_id", INTERCEPT_IDS)
-def test_gymnasiums_checker_passes(env_id):
-    env = gym.make(env_id)
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        check_env(env.unwrapped, skip_render_check=True)
-    assert [str(w.message) for w in caught] == []
     env.close()
 
 

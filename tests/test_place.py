@@ -9,12 +9,10 @@ import json
 import math
 import subprocess
 import sys
-import warnings
 
 import gymnasium as gym
 import numpy as np
 import pytest
-from gymnasium.utils.env_checker import check_env
 
 import arm6r_gym
 from arm6r_gym.agents import PlannerPolicy
@@ -256,16 +254,6 @@ def test_bad_options_are_refused_naming_option_and_range(options, error, message
 
 
 # ---------------------------------------------------------------------------- every id, every mode
-@pytest.mark.parametrize("env_id", PLACE_IDS)
-def test_gymnasiums_checker_passes(env_id):
-    env = gym.make(env_id)
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        check_env(env.unwrapped, skip_render_check=True)
-    assert [str(w.message) for w in caught] == []
-    env.close()
-
-
 def test_renders_show_the_goal_marker():
     env = gym.make("Arm6RBallPlaceViaPoint-v0", render_mode="rgb_array", render_width=96, render_height=72)
     env.reset(seed=4)

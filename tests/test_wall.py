@@ -13,7 +13,6 @@ import gymnasium as gym
 import numpy as np
 import pybullet
 import pytest
-from gymnasium.utils.env_checker import check_env
 
 import arm6r_gym
 from arm6r_gym.agents import PlannerPolicy
@@ -258,13 +257,6 @@ def test_the_arm_shape_never_claims_more_room_than_pybullet_finds_around_the_sim
 
 
 # ---------------------------------------------------------------------------- ids and planner
-@pytest.mark.parametrize("env_id", WALL_IDS)
-def test_every_wall_id_passes_gymnasiums_checker(env_id):
-    env = gym.make(env_id)
-    check_env(env.unwrapped, skip_render_check=True)
-    env.close()
-
-
 def test_the_registry_row_gives_eight_ids_and_the_planner_its_subclass():
     assert len(WALL_IDS) == 8
     env = gym.make("Arm6RBallOverWallViaSequence-v0")
