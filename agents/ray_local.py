@@ -53,6 +53,9 @@ def init_ray(address: str | None, num_cpus: int):
     return ray, watchdog
 
 
+_CLEAN_STOP = b"stop\n"                            # what the driver writes before it closes the pipe
+
+
 def start_watchdog() -> subprocess.Popen | None:
     """A small process outside the driver's session that stops the Ray processes the driver
     started when the driver dies, even by SIGKILL (see :func:`watch_driver`)."""
@@ -73,6 +76,9 @@ def stop_watchdog(proc: subprocess.Popen | None) -> None:
     if proc is None:
         return
     with contextlib.suppress(OSError):
+        proc.stdin.write(_CLEAN_STOP)
+        proc.stdin.flush()
+    with contextlib.suppress(OSError):
         proc.stdin.close()
     try:
         proc.wait(30)
@@ -85,7 +91,8 @@ def stop_watchdog(proc: subprocess.Popen | None) -> None:
 def watch_driver(driver_pid: int, period_s: float = 0.25) -> None:
     """The sweep's watchdog: while its stdin is open, note every descendant of the driver
     (the Ray processes: GCS, raylet, agents, workers, and their children); at end of file
-    (the driver closed it after ``ray.shutdown()``, or died) stop those still running,
+    (the driver wrote its stop word and closed it after ``ray.shutdown()``, or it died:
+    end of file without the word) stop those still running,
     each by its PID (SIGTERM, then SIGKILL after 3 s). A killed driver's GCS and raylet die
     with it (Ray's own parent-death signal), its workers within seconds, but Ray's
     dashboard and runtime-env agents would otherwise keep running, and listening, for
@@ -105,12 +112,12 @@ def watch_driver(driver_pid: int, period_s: float = 0.25) -> None:
                 if child.pid != os.getpid():
                     seen.setdefault(child.pid, child)
 
-    closed = threading.Event()
+    closed, said = threading.Event(), bytearray()
 
     def wait_for_eof() -> None:
         with contextlib.suppress(OSError):
-            while sys.stdin.buffer.read(4096):
-                pass
+            while chunk := sys.stdin.buffer.read1(4096):
+                said.extend(chunk)
         closed.set()
 
     threading.Thread(target=wait_for_eof, daemon=True).start()
@@ -119,7 +126,7 @@ def watch_driver(driver_pid: int, period_s: float = 0.25) -> None:
     while not closed.wait(period_s):
         look()
     look()
-    died = not driver.is_running() or driver.status() == psutil.STATUS_ZOMBIE
+    died = _CLEAN_STOP not in said                 # end of file without the driver's word: it died
     left = [p for p in seen.values() if p.is_running() and p.status() != psutil.STATUS_ZOMBIE]
     for p in left:
         with contextlib.suppress(psutil.Error):
@@ -128,9 +135,9 @@ def watch_driver(driver_pid: int, period_s: float = 0.25) -> None:
     for p in alive:
         with contextlib.suppress(psutil.Error):
             p.kill()
-    if left and died:
+    if died:                                      # said even when Ray's own signals left nothing to stop
         with contextlib.suppress(OSError):
-            print(f"arm6r sweep: watchdog: the driver {driver_pid} died; stopped the {len(left)} Ray processes it "
-                  "left", file=sys.stderr, flush=True)
+            print(f"arm6r sweep: watchdog: the driver {driver_pid} died; {len(left)} of its {len(seen)} Ray "
+                  "processes were still running and were stopped", file=sys.stderr, flush=True)
 
 
