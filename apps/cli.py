@@ -201,7 +201,7 @@ def cmd_gui(args: argparse.Namespace) -> int:
 
     _seed(args.seed)
     return run_gui(robot_config=args.robot_config, control_period=args.control_period,
-                   exit_after=args.exit_after, screenshot=args.screenshot, ball_seed=args.seed)
+                   exit_after=args.exit_after, screenshot=args.screenshot, ball_seed=args.seed, task=args.task)
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
@@ -278,6 +278,8 @@ def _nonnegative_int(text: str) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from arm6r_gym.envs import registry  # the task names; imports no Gymnasium
+
     parser = argparse.ArgumentParser(
         prog="arm6r", description="arm6r-gym: the six-joint arm of a published study as Gymnasium environments.",
         formatter_class=_HelpFormatter)
@@ -415,6 +417,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--exit-after", type=float, default=None, metavar="SECONDS", help="quit after this long")
     p.add_argument("--screenshot", default=None, metavar="PNG", help="save the screen just before quitting")
     p.add_argument("--seed", type=int, default=0, help="seed of the ball positions")
+    p.add_argument("--task", default="Grasp", choices=list(registry.TASKS),
+                   help="the ball task the 'go' button runs with its reference planner (default: Grasp)")
     p.set_defaults(func=cmd_gui)
     return parser
 

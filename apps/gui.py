@@ -4,15 +4,16 @@
 Its four parts: (1) forward kinematics, six joint sliders the arm follows live; (2) inverse
 kinematics, X Y Z roll pitch yaw sliders, the arm takes the closed-form solution
 (docs/mathematics.md#inverse-kinematics), a "branch" slider cycles through the valid ones,
-on-screen text says when a pose is unreachable and why; (3) the ball grasp, a
-cubic/quintic/spline switch and a "go" button that runs start → via-point 1 → via-point 2 →
-ball → grasp → lift with the planned path drawn; (4) settings, the robot config file and the
-control period, from the command line.
+on-screen text says when a pose is unreachable and why; (3) a ball task (``--task``: Grasp, the
+source's, or Place, OverWall, Intercept), a cubic/quintic/spline switch and a "go" button
+that runs the task's reference planner on a new ball (for Grasp: start → via-point 1 →
+via-point 2 → ball → grasp → lift) with the hand's path drawn, and the task's objects (the
+wall, the goal marker, the rolling ball) in the world; (4) settings, the robot config file
+and the control period, from the command line.
 
-:class:`GuiController` holds all of the mode logic and reads plain parameter values, so it
-runs (and is tested) without a display; :func:`run_gui` only adds the sliders around it
-(through the simulator's :class:`~arm6r_gym.sim.DebugItems`). The ball and the success test
-are the ball-grasp task's (:class:`~arm6r_gym.envs.tasks.grasp.BallGraspTask`).
+:class:`GuiController` holds all of the mode logic over an env of the task and reads plain
+parameter values, so it runs (and is tested) without a display; :func:`run_gui` only adds
+the sliders around it (through the simulator's :class:`~arm6r_gym.sim.DebugItems`).
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from arm6r_gym import checks
 from arm6r_gym.kinematics import BRANCH_NAMES
 from arm6r_gym.robot import Arm6R
 
@@ -53,30 +55,42 @@ def sliders(arm: Arm6R, home_pose: np.ndarray) -> list[Slider]:
 
 
 class GuiController:
-    """The GUI's logic over a :class:`~arm6r_gym.sim.Simulator` (GUI or DIRECT); it adds the
-    ball to the simulator's world (a :class:`BallGraspTask` of its own)."""
+    """The GUI's logic over an env of the ball task ``task`` (a row of
+    :data:`~arm6r_gym.envs.registry.TASKS`, in ViaSequence mode: one decision, the whole
+    via-point path), rendered in PyBullet's GUI or DIRECT. FK and IK drive that env's arm;
+    "go" runs one episode of the task's reference planner: the wall, the goal marker and the
+    rolling ball are the task's own objects, so the GUI shows them as the env has them."""
 
-    def __init__(self, sim, ball_seed: int = 0):
-        from arm6r_gym.envs.actions import ViaSequence
-        from arm6r_gym.envs.robot import Robot, home_joints
-        from arm6r_gym.envs.tasks.grasp import BallGraspTask
+    def __init__(self, task: str = "Grasp", ball_seed: int = 0, render_mode: str | None = None,
+                 robot_config: str | None = None, control_period: float = 0.05):
+        import gymnasium as gym
 
-        self.sim = sim
-        self.arm = sim.arm
-        self.robot = Robot(self.arm, sim)
+        from arm6r_gym.agents.planner import PlannerPolicy
+        from arm6r_gym.envs.registry import TASKS
+        from arm6r_gym.envs.robot import home_joints
+
+        checks.choice("task", task, list(TASKS))
+        self.task_name = task
+        self.env = gym.make(f"Arm6RBall{task}ViaSequence-v0", render_mode=render_mode,
+                            robot_config=robot_config, control_period=control_period)
+        core = self.env.unwrapped
+        self.sim, self.arm, self.robot = core.sim, core.arm, core.robot
+        self.planner = PlannerPolicy(self.env)
         self.home = home_joints(self.arm)
-        self.rng = np.random.default_rng(ball_seed)
-        self.sequence = ViaSequence()
-        #: the ball, its spawn region, the goal above it and the success threshold
-        self.task = BallGraspTask(sim=sim, lift_height=self.sequence.lift_height)
+        self.seeds = np.random.SeedSequence(ball_seed)
         self.q = self.home.copy()
         self.last_go = 0.0
         self.path_ids: list[int] = []
         self.status = ""
-        self.robot.reset(self.q)
-        self.task.reset(self.rng)
-        #: where the ball was placed (m)
-        self.ball = self.task.ball_start.copy()
+        self.env.reset(seed=self._next_seed())
+        #: where the episode's ball started (m)
+        self.ball = core.task.ball_start.copy()
+
+    def _next_seed(self) -> int:
+        return int(self.seeds.spawn(1)[0].generate_state(1)[0])
+
+    def close(self) -> None:
+        self.env.close()
 
     def home_pose(self) -> np.ndarray:
         return self.arm.xyzrpy(self.arm.fk(self.home))
@@ -96,9 +110,13 @@ class GuiController:
             if go != self.last_go:
                 self.last_go = go
                 self.status = self.grasp(("cubic", "quintic", "spline")[int(np.clip(round(p.get("quintic", 1)), 0, 2))])
-            elif not self.status.startswith("ball grasp"):
-                self.status = "ball grasp: choose cubic, quintic or spline, press go"
+            elif not self.status.startswith(self._label):
+                self.status = f"{self._label}: choose cubic, quintic or spline, press go"
         return self.status
+
+    @property
+    def _label(self) -> str:
+        return "ball grasp" if self.task_name == "Grasp" else f"ball {self.task_name}"
 
     def _drive_to(self, q: np.ndarray, duration: float = 0.05) -> None:
         self.robot.q_cmd = q.copy()
@@ -130,48 +148,46 @@ class GuiController:
         return f"IK: {len(Q)} valid solutions; showing {rule}: {BRANCH_NAMES[branches[pick]]}"
 
     def grasp(self, interpolation: str) -> str:
-        """Part 3: start → via-point 1 → via-point 2 → ball, grasp, lift, path drawn."""
-        from arm6r_gym.agents.planner import reference_via_points
-        from arm6r_gym.kinematics import UnreachablePose
-
-        task = self.task
+        """Part 3: one episode of the task's reference planner on a new ball (for Grasp the
+        source's start → via-point 1 → via-point 2 → ball → grasp → lift), the hand's path
+        drawn; reports success and what the task measures (wall contacts, goal distance)."""
         self.robot.interpolation = interpolation
-        self.robot.reset(self.home)
-        task.reset(self.rng)                          # a new ball, and the goal above it
-        self.ball = task.ball_start.copy()
-        hand = self.arm.fk(self.home)[:3, 3]
-        action = self.sequence.encode(*reference_via_points(hand, self.ball, self.sequence.n_points))
-        poses, durations = self.sequence.decode(action)
-        try:
-            motion = self.robot.plan_through(poses, list(durations), q_start=self.home)
-        except UnreachablePose as err:
-            return f"ball grasp: unreachable ({err.reason})"
-        if self.sim.gui:
-            self.sim.debug.remove(self.path_ids)
-            self.path_ids = self.sim.debug.draw_path(self.arm.fk(motion.trajectory.q)[:, :3, 3])
-        info = self.sequence.apply(action, self.robot)
+        obs, _ = self.env.reset(seed=self._next_seed())
+        core = self.env.unwrapped
+        self.ball = core.task.ball_start.copy()
+        joints: list[np.ndarray] = []
+        done, info = False, {}
+        with core.every_control_period(lambda: joints.append(self.robot.joints()[0])):
+            while not done:
+                action, _ = self.planner.predict(obs, deterministic=True)
+                obs, _, terminated, truncated, info = self.env.step(action)
+                done = terminated or truncated
         self.q = self.robot.joints()[0]
-        ball = task.achieved_goal()
-        lifted = ball[2] - task.ball_radius
-        return (f"ball grasp ({interpolation}): {'success' if task.step_success(ball, task.goal) else 'missed'}, "
-                f"ball lifted {lifted:.3f} m in {info['sim_time']:.2f} s simulated")
+        if self.sim.gui and joints:
+            self.sim.debug.remove(self.path_ids)
+            self.path_ids = self.sim.debug.draw_path(self.arm.fk(np.array(joints))[:, :3, 3])
+        if info.get("ik_failed"):
+            return f"{self._label} ({interpolation}): a via-point is unreachable; the arm stays"
+        ball = obs["achieved_goal"]
+        words = [f"{self._label} ({interpolation}): {'success' if info.get('is_success') else 'missed'}",
+                 f"ball {np.linalg.norm(ball - obs['desired_goal']):.3f} m from the goal"]
+        if "wall_contacts" in info:
+            words.append(f"{info['wall_contacts']} physics steps touching the wall")
+        return ", ".join(words) + f", {info['sim_time']:.2f} s simulated"
 
 
 def run_gui(robot_config: str | None = None, control_period: float = 0.05, exit_after: float | None = None,
-            screenshot: str | None = None, ball_seed: int = 0) -> int:
+            screenshot: str | None = None, ball_seed: int = 0, task: str = "Grasp") -> int:
     """Open the PyBullet GUI with the sliders and buttons and run until closed (or
     ``exit_after`` s); ``screenshot`` saves an image of the X screen just before exiting."""
-    from arm6r_gym.sim import Simulator
-
-    arm = Arm6R.from_yaml(robot_config) if robot_config else Arm6R.default()
-    sim = Simulator(arm, gui=True, control_period=control_period)
-    debug = sim.debug
+    ctl = GuiController(task, ball_seed, render_mode="human", robot_config=robot_config,
+                        control_period=control_period)
+    debug = ctl.sim.debug
     debug.show_controls(distance=1.3, yaw=50, pitch=-25, target=(0.3, 0.0, 0.2))
-    ctl = GuiController(sim, ball_seed)
-    specs = sliders(arm, ctl.home_pose())
+    specs = sliders(ctl.arm, ctl.home_pose())
     keys = ["mode"] + [f"q{i}" for i in range(1, 7)] + ["x", "y", "z", "roll", "pitch", "yaw", "branch", "quintic"]
     ids = {k: debug.slider(s.name, s.low, s.high, s.start) for k, s in zip(keys, specs)}
-    ids["go"] = debug.slider("go (ball grasp)", 1, 0, 0)          # low > high: a button
+    ids["go"] = debug.slider(f"go ({ctl._label})", 1, 0, 0)          # low > high: a button
     text_id = -1
     t_end = None if exit_after is None else time.monotonic() + exit_after
     try:
@@ -184,7 +200,7 @@ def run_gui(robot_config: str | None = None, control_period: float = 0.05, exit_
         if screenshot:
             _screenshot(screenshot)
     finally:
-        sim.close()
+        ctl.close()
     return 0
 
 

@@ -124,12 +124,11 @@ def test_demo_gif(tmp_path):
 
 
 def test_gui_controller_without_display():
-    from arm6r_gym import Arm6R
     from arm6r_gym.apps.gui import GuiController
-    from arm6r_gym.sim import Simulator
 
-    with Simulator(Arm6R.default()) as sim:
-        g = GuiController(sim)
+    g = GuiController()
+    try:
+        sim = g.sim
         q = [10, 20, -30, 0, 45, 0]
         assert g.update({"mode": 0, **{f"q{i + 1}": v for i, v in enumerate(q)}}).startswith("FK")
         np.testing.assert_allclose(g.q, np.radians(q))
@@ -139,7 +138,34 @@ def test_gui_controller_without_display():
         np.testing.assert_allclose(sim.arm.fk(g.q)[:3, 3], [0.5, 0.1, 0.2], atol=1e-9)
         assert "unreachable (out of reach)" in g.update({"mode": 1, **pose, "x": 2.5, "branch": 0})
         assert "ball grasp (cubic): success" in g.update({"mode": 2, "go": 1.0, "quintic": 0})
+        ball = g.ball.copy()
         assert "ball grasp (quintic): success" in g.update({"mode": 2, "go": 2.0, "quintic": 1})
+        assert np.linalg.norm(g.ball[:2] - ball[:2]) > 1e-6, "each go draws a new ball"
+    finally:
+        g.close()
+
+
+@pytest.mark.parametrize("task", ["Place", "OverWall", "Intercept"])
+def test_gui_runs_every_ball_task_with_its_planner(task):
+    """The GUI's "go" on the new tasks: the task's planner, its objects in the GUI's world
+    (the wall is a body of the scene; the ball rolls), and what the task measures reported."""
+    from arm6r_gym.apps.gui import GuiController
+
+    g = GuiController(task, ball_seed=3)
+    try:
+        for go in (1.0, 2.0):
+            text = g.update({"mode": 2, "go": go, "quintic": 1})
+            assert text.startswith(f"ball {task} (quintic): success"), text
+        core = g.env.unwrapped
+        if task == "OverWall":
+            assert "0 physics steps touching the wall" in text
+            assert min(core.task.wall.half_extents) > 0.0, "a wall stands in the world"
+        if task == "Intercept":
+            assert np.linalg.norm(core.task.ball_velocity_start) > 0.0, "the ball rolls"
+    finally:
+        g.close()
+    with pytest.raises(ValueError, match="task"):
+        GuiController("Juggle")
 
 
 @pytest.mark.skipif(shutil.which("xvfb-run") is None, reason="needs Xvfb (.ci/run installs it)")
