@@ -110,12 +110,13 @@ class GuiController:
             if go != self.last_go:
                 self.last_go = go
                 self.status = self.grasp(("cubic", "quintic", "spline")[int(np.clip(round(p.get("quintic", 1)), 0, 2))])
-            elif not self.status.startswith(self._label):
-                self.status = f"{self._label}: choose cubic, quintic or spline, press go"
+            elif not self.status.startswith(self.label):
+                self.status = f"{self.label}: choose cubic, quintic or spline, press go"
         return self.status
 
     @property
-    def _label(self) -> str:
+    def label(self) -> str:
+        """What the GUI calls the ball task ("ball grasp", "ball Place", ...)."""
         return "ball grasp" if self.task_name == "Grasp" else f"ball {self.task_name}"
 
     def _drive_to(self, q: np.ndarray, duration: float = 0.05) -> None:
@@ -167,9 +168,9 @@ class GuiController:
             self.sim.debug.remove(self.path_ids)
             self.path_ids = self.sim.debug.draw_path(self.arm.fk(np.array(joints))[:, :3, 3])
         if info.get("ik_failed"):
-            return f"{self._label} ({interpolation}): a via-point is unreachable; the arm stays"
+            return f"{self.label} ({interpolation}): a via-point is unreachable; the arm stays"
         ball = obs["achieved_goal"]
-        words = [f"{self._label} ({interpolation}): {'success' if info.get('is_success') else 'missed'}",
+        words = [f"{self.label} ({interpolation}): {'success' if info.get('is_success') else 'missed'}",
                  f"ball {np.linalg.norm(ball - obs['desired_goal']):.3f} m from the goal"]
         if "wall_contacts" in info:
             words.append(f"{info['wall_contacts']} physics steps touching the wall")
@@ -187,7 +188,7 @@ def run_gui(robot_config: str | None = None, control_period: float = 0.05, exit_
     specs = sliders(ctl.arm, ctl.home_pose())
     keys = ["mode"] + [f"q{i}" for i in range(1, 7)] + ["x", "y", "z", "roll", "pitch", "yaw", "branch", "quintic"]
     ids = {k: debug.slider(s.name, s.low, s.high, s.start) for k, s in zip(keys, specs)}
-    ids["go"] = debug.slider(f"go ({ctl._label})", 1, 0, 0)          # low > high: a button
+    ids["go"] = debug.slider(f"go ({ctl.label})", 1, 0, 0)          # low > high: a button
     text_id = -1
     t_end = None if exit_after is None else time.monotonic() + exit_after
     try:
