@@ -84,7 +84,13 @@ class PlannerPolicy:
             ball_radius = self.task.ball_radius
         if action_mode is None or arm is None:
             raise ValueError("PlannerPolicy needs an env, or both action_mode= and arm=")
-        self.mode, self.arm, self.ball_radius = action_mode, arm, ball_radius
+        self.mode, self.arm, self._ball_radius = action_mode, arm, ball_radius
+
+    @property
+    def ball_radius(self) -> float:
+        """The ball's radius, m: the task's of the present episode when the planner has the
+        env's task (a reference reads the true size, also under domain randomization)."""
+        return self._ball_radius if self.task is None else self.task.ball_radius
 
     # ------------------------------------------------------------------ SB3 API
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):

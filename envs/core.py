@@ -20,6 +20,7 @@ from arm6r_gym import checks
 from arm6r_gym.envs import observation
 from arm6r_gym.envs.actions import ACTION_MODES
 from arm6r_gym.envs.observation import ROBOT_FIELDS, ObservationTable
+from arm6r_gym.envs.randomize import Randomization
 from arm6r_gym.envs.registry import TASKS
 from arm6r_gym.envs.robot import HOME_HAND_POSITION, SETTLE_TIME, Robot, home_joints
 from arm6r_gym.envs.tasks import Task
@@ -174,7 +175,8 @@ class Arm6RTaskEnv(gym.Env):
                  solver_iterations: int = SOLVER_ITERATIONS, ik_penalty: float = 0.1,
                  terminate_on_success: bool = True, render_width: int = 480, render_height: int = 360,
                  timing_info: bool = False, obs_mode: str = "state",
-                 image_size: tuple[int, int] = (84, 84), camera: dict | None = None):
+                 image_size: tuple[int, int] = (84, 84), camera: dict | None = None,
+                 randomize: str | Path | dict | None = "none"):
         checks.choice("action_mode", action_mode, sorted(ACTION_MODES))
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, "
@@ -189,6 +191,8 @@ class Arm6RTaskEnv(gym.Env):
                 or not all(isinstance(v, int) and not isinstance(v, bool) and 8 <= v <= 1024 for v in image_size)):
             raise ValueError(f"image_size must be (width, height), integers in [8, 1024], got {image_size!r}")
         camera = _check_camera(camera)
+        #: the factors drawn anew every episode (domain randomization; "none": the fixed world)
+        self.randomization = Randomization(randomize)
         if sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
             # "human" needs a display: without one, say so in this instance's metadata, so
             # Gymnasium's check_env (which makes the env once per declared mode) passes headless
@@ -222,6 +226,15 @@ class Arm6RTaskEnv(gym.Env):
             raise ValueError(f"{arm_name}: {err}") from None
         #: the layout of the ``observation`` vector: the robot's fields, then the task's
         self.obs_table = ObservationTable(ROBOT_FIELDS + tuple(self.task.obs_fields))
+        self._noise_rows = {kind: self.obs_table.rows(kind) for kind in ("position", "velocity")}
+        self._episode_rng, self._drawn, self._episode_camera = None, {}, camera
+        ball_factors = [f for f in self.randomization.ranges if f.startswith("ball_")]
+        if ball_factors and not hasattr(self.task, "build_ball_sizes"):
+            self.sim.close()
+            raise ValueError(f"randomize: task {type(self.task).__name__} has no ball to vary "
+                             f"(factor {ball_factors[0]!r})")
+        if "ball_radius" in self.randomization:
+            self.task.build_ball_sizes(self.randomization.radius_levels())
         self.action_space = self.action_mode.space
         self.observation_space = self._observation_space()
         self._initial_state = self._settled_start()
@@ -256,12 +269,18 @@ class Arm6RTaskEnv(gym.Env):
         super().reset(seed=seed)
         self.sim.restore(self._initial_state)
         self.robot.q_cmd = self.q_home.copy()
+        info = {"is_success": False, "sim_time": 0.0}
+        if self.randomization.enabled:
+            info["randomization"] = self._randomize(seed)
         self.task.reset(self.np_random)
         obs = self._public(self._get_obs())
-        return obs, {"is_success": False, "sim_time": 0.0}
+        return obs, info
 
     def step(self, action):
         action = self._check_action(action)
+        if self._drawn.get("action_noise"):
+            action = np.clip(action + self._episode_rng.normal(0.0, self._drawn["action_noise"], action.shape),
+                             -1.0, 1.0)
         with self.robot.metered() as motors:
             info = self.action_mode.apply(action, self.robot)      # act and simulate
         info.update(motors)                                        # what the motors did
@@ -326,14 +345,55 @@ class Arm6RTaskEnv(gym.Env):
                 "achieved_goal": self.task.achieved_goal().astype(np.float32),
                 "desired_goal": np.asarray(self.task.goal, dtype=np.float32)}
         if self.obs_mode != "state":
-            full["image"] = self.sim.render(*self.image_size, **self.camera)
+            full["image"] = self.sim.render(*self.image_size, **self._episode_camera)
         return full
 
     def _public(self, full: dict) -> dict:
-        """What the agent sees: all of it, except the state vector in obs_mode "rgb"."""
-        if self.obs_mode != "rgb":
-            return full
-        return {k: v for k, v in full.items() if k != "observation"}
+        """What the agent sees: all of it, except the state vector in obs_mode "rgb"; under
+        observation noise the state vector with fresh noise on its position and velocity rows
+        (the goals stay exact: the reward is judged on the true state)."""
+        if self.obs_mode == "rgb":
+            return {k: v for k, v in full.items() if k != "observation"}
+        noisy = [(self._noise_rows[kind], self._drawn.get(f"obs_{kind}_noise", 0.0))
+                 for kind in ("position", "velocity")]
+        if any(std > 0 for _, std in noisy):
+            vector = full["observation"].copy()
+            for rows, std in noisy:
+                if std > 0:
+                    vector[rows] += self._episode_rng.normal(0.0, std, rows.size).astype(np.float32)
+            full = {**full, "observation": vector}
+        return full
+
+    def _randomize(self, seed: int | None) -> dict:
+        """Draw this episode's factors from the env's randomization generator (seeded from
+        ``reset(seed=)``, apart from the task's, so the task's draws are the fixed world's) and
+        apply them through the simulator; returns the values drawn."""
+        if seed is not None or self._episode_rng is None:
+            self._episode_rng = np.random.default_rng([int(self.np_random_seed), 0x52414E44])
+        drawn = self.randomization.sample(self._episode_rng)
+        scene, task = self.sim.scene, self.task
+        if "ball_radius" in drawn:
+            task.use_ball_size(drawn["ball_radius"])
+        spec = task.ball_spec
+        ball = {name: getattr(spec, name) * drawn[f"ball_{name}_scale"]
+                for name in ("mass", "lateral_friction", "rolling_friction", "spinning_friction")
+                if f"ball_{name}_scale" in drawn}
+        if "ball_restitution" in drawn:
+            ball["restitution"] = drawn["ball_restitution"]
+        if ball:
+            scene.set_dynamics(task.ball, **ball)
+        if "link_mass_scale" in drawn or "joint_damping" in drawn:
+            scene.set_arm_dynamics(drawn.get("link_mass_scale", 1.0), drawn.get("joint_damping"))
+        if "motor_gain_scale" in drawn or "motor_force_scale" in drawn:
+            self.sim.set_motor_scales(drawn.get("motor_gain_scale", 1.0), drawn.get("motor_force_scale", 1.0))
+        if "latency" in drawn:
+            self.sim.set_latency(drawn["latency"])
+        self._episode_camera = {**self.camera,
+                                "yaw": self.camera["yaw"] + drawn.get("camera_yaw", 0.0),
+                                "pitch": self.camera["pitch"] + drawn.get("camera_pitch", 0.0),
+                                "distance": self.camera["distance"] + drawn.get("camera_distance", 0.0)}
+        self._drawn = drawn
+        return dict(drawn)
 
     def _judge(self, obs: dict, info: dict):
         ball, goal = obs["achieved_goal"].tolist(), obs["desired_goal"].tolist()

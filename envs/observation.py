@@ -23,6 +23,8 @@ class ObsField:
     size: int
     bound: float          # the Box is [-bound, bound] for every entry of the field
     meaning: str
+    #: what observation noise it takes under randomization: "position", "velocity" or none
+    noise: str = ""
 
 
 # Joint stops sit a little past ±π / ±90°, unit axes may round past 1: loose bounds, so a
@@ -30,17 +32,17 @@ class ObsField:
 #: What the robot reports, in every task.
 ROBOT_FIELDS: tuple[ObsField, ...] = (
     ObsField("joints", 6, np.pi + 0.1, "joint angles q1..q6, rad"),
-    ObsField("joint_velocities", 6, 100.0, "joint velocities, rad/s"),
-    ObsField("hand", 3, 10.0, "hand position (frame H), m"),
+    ObsField("joint_velocities", 6, 100.0, "joint velocities, rad/s", noise="velocity"),
+    ObsField("hand", 3, 10.0, "hand position (frame H), m", noise="position"),
     ObsField("hand_x", 3, 1.01, "hand x axis, the normal of the closing direction"),
     ObsField("hand_z", 3, 1.01, "hand approach axis z"),
     ObsField("opening", 1, 1.0, "gripper opening between the finger pads, m"),
 )
 #: What every ball task reports of its ball.
 BALL_FIELDS: tuple[ObsField, ...] = (
-    ObsField("ball", 3, 10.0, "ball position, m"),
-    ObsField("ball_velocity", 3, 100.0, "ball velocity, m/s"),
-    ObsField("ball_from_hand", 3, 20.0, "ball minus hand position, m"),
+    ObsField("ball", 3, 10.0, "ball position, m", noise="position"),
+    ObsField("ball_velocity", 3, 100.0, "ball velocity, m/s", noise="velocity"),
+    ObsField("ball_from_hand", 3, 20.0, "ball minus hand position, m", noise="position"),
 )
 
 
@@ -59,6 +61,11 @@ class ObservationTable:
             start += f.size
         #: length of the vector
         self.size = start
+
+    def rows(self, noise: str) -> np.ndarray:
+        """Indices of the vector's entries whose fields take ``noise`` ("position", "velocity")."""
+        return np.concatenate([np.arange(self.slices[f.name].start, self.slices[f.name].stop, dtype=np.intp)
+                               for f in self.fields if f.noise == noise] or [np.zeros(0, dtype=np.intp)])
 
     def bounds(self) -> np.ndarray:
         """(size,) float32 upper bounds (the lower bounds are their negatives)."""

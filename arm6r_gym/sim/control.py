@@ -10,6 +10,7 @@ import contextlib
 import functools
 import math
 import time
+from collections import deque
 from collections.abc import Callable
 
 import numpy as np
@@ -100,12 +101,13 @@ class Simulator:
         fast = self.scene.fast
         self._step, self._states_of = fast["stepSimulation"], fast["getJointStates"]
         self._finger_control = fast["setJointMotorControl2"]
-        arm_control = fast["setJointMotorControlArray"]
-        body, joints = self.scene.arm_body, self.scene.joint_ids
-        #: setpoints for the six arm motors, gains and effort bound once (the stepping path's call)
-        self._control = functools.partial(arm_control, body, joints, pybullet.POSITION_CONTROL,
-                                          positionGains=[self.kp] * 6, velocityGains=[self.kd] * 6,
-                                          forces=list(arm.max_effort))
+        #: the motors' position gain and torque bound as multiples of the nominal ones
+        self.gain_scale, self.force_scale = 1.0, 1.0
+        self._bind_motors()
+        #: actuation latency, physics steps: commands reach the motors this late (0: at once)
+        self.latency_steps = 0
+        self._pending: deque = deque()                  # (due tick, call, args, kwargs) under latency
+        self._tick = 0
         #: the joint position setpoints last sent to the motors (bias included), for recordings
         self._sent = [0.0] * 6
         self._finger_target = arm.gripper.max_opening / 2
@@ -117,6 +119,58 @@ class Simulator:
         self._contacts: list[ContactMeter] = []
         self.time = 0.0
         self.physics_wall = 0.0
+
+    def _bind_motors(self) -> None:
+        """Setpoints for the six arm motors, gains and effort bound once (the stepping path's call)."""
+        body, joints = self.scene.arm_body, self.scene.joint_ids
+        self._control = functools.partial(self.scene.fast["setJointMotorControlArray"], body, joints,
+                                          pybullet.POSITION_CONTROL,
+                                          positionGains=[self.kp * self.gain_scale] * 6,
+                                          velocityGains=[self.kd] * 6,
+                                          forces=(np.asarray(self.arm.max_effort) * self.force_scale).tolist())
+
+    # ------------------------------------------------------------------ what can vary
+    def set_motor_scales(self, gain: float = 1.0, force: float = 1.0) -> None:
+        """The arm motors' position gain and torque bound as ``gain`` and ``force`` times the
+        nominal ones (``kp``, the arm's ``max_effort``), at once: the motors get the last
+        position setpoint again under the new ones (at rest)."""
+        self.gain_scale = checks.number("motor gain scale", gain, low=0, low_open=True)
+        self.force_scale = checks.number("motor force scale", force, low=0, low_open=True)
+        self._bind_motors()
+        self._control(targetPositions=list(self._sent), targetVelocities=[0.0] * 6)
+
+    def set_latency(self, control_periods: int) -> None:
+        """Actuation latency: every command to the motors (arm setpoints and the gripper)
+        takes effect ``control_periods`` control periods after it is given (0: at once).
+        Commands still on their way are dropped by :meth:`reset` and :meth:`restore`."""
+        periods = checks.integer("latency", control_periods, low=0)
+        self.latency_steps = periods * self.substeps
+        self._pending.clear()
+
+    def _command(self, call: Callable, *args, **kwargs) -> None:
+        """Send a motor command now, or queue it for :attr:`latency_steps` physics steps."""
+        if self.latency_steps:
+            self._pending.append((self._tick + self.latency_steps, call, args, kwargs))
+        else:
+            call(*args, **kwargs)
+
+    def _release(self) -> None:
+        """Under latency, before a physics step: send the commands now due."""
+        pending = self._pending
+        while pending and pending[0][0] <= self._tick:
+            _, call, args, kwargs = pending.popleft()
+            call(*args, **kwargs)
+        self._tick += 1
+
+    @contextlib.contextmanager
+    def _at_once(self):
+        """Commands inside the block reach the motors at once (teleports: reset, restore)."""
+        latency, self.latency_steps = self.latency_steps, 0
+        self._pending.clear()
+        try:
+            yield
+        finally:
+            self.latency_steps = latency
 
     # ------------------------------------------------------------------ state
     def reset(self, q: np.ndarray, opening: float | None = None) -> None:
@@ -130,9 +184,10 @@ class Simulator:
         for j in scene.finger_ids:
             c.resetJointState(scene.arm_body, j, opening / 2, 0.0)
         self._bias = np.zeros(6)
-        self.set_joint_targets(q, np.zeros(6))
-        self._finger_commanded = False                  # always re-send the finger command
-        self.set_gripper_opening(opening)
+        with self._at_once():
+            self.set_joint_targets(q, np.zeros(6))
+            self._finger_commanded = False              # always re-send the finger command
+            self.set_gripper_opening(opening)
         self.time = 0.0
         self.meter.last = None
         self._period_step = 0
@@ -153,9 +208,10 @@ class Simulator:
         state, q_goal, bias, finger = snap
         self.scene.restore_state(state)
         self._bias = bias.copy()
-        self.set_joint_targets(q_goal, np.zeros(6))
-        self._finger_commanded = False
-        self.set_gripper_opening(2.0 * finger)
+        with self._at_once():
+            self.set_joint_targets(q_goal, np.zeros(6))
+            self._finger_commanded = False
+            self.set_gripper_opening(2.0 * finger)
         self.time = 0.0
         self.meter.last = None
         self._period_step = 0
@@ -198,7 +254,8 @@ class Simulator:
         qd = np.zeros(6) if qd is None else qd
         self._q_goal = np.asarray(q, dtype=float).copy()
         self._sent = (self._q_goal + self._bias).tolist()
-        self._control(targetPositions=self._sent, targetVelocities=np.asarray(qd, dtype=float).tolist())
+        self._command(self._control, targetPositions=self._sent,
+                      targetVelocities=np.asarray(qd, dtype=float).tolist())
 
     def set_gripper_opening(self, opening: float) -> None:
         """Drive the fingers towards a gap of ``opening`` m at the configured speed and force."""
@@ -211,9 +268,9 @@ class Simulator:
         # stop 0.5 mm short of the finger joints' hard stops, so an open gripper does not ride them
         target = min(target, g.max_opening / 2 - 5e-4)
         for j in self.scene.finger_ids:
-            self._finger_control(self.scene.arm_body, j, pybullet.POSITION_CONTROL, targetPosition=target,
-                                 force=g.force, maxVelocity=g.speed, positionGain=self._finger_gain,
-                                 velocityGain=1.0)
+            self._command(self._finger_control, self.scene.arm_body, j, pybullet.POSITION_CONTROL,
+                          targetPosition=target, force=g.force, maxVelocity=g.speed,
+                          positionGain=self._finger_gain, velocityGain=1.0)
 
     def step(self, n: int = 1) -> None:
         """Advance the physics by n steps of 1/physics_hz s, setpoints unchanged."""
@@ -228,8 +285,9 @@ class Simulator:
         end of every control period of the run."""
         step, states_of = self._step, self._states_of
         body, joints, meter, substeps = self.scene.arm_body, self.scene.joint_ids, self.meter, self.substeps
+        delayed = self.latency_steps > 0
         if q_targets is not None:
-            control = self._control
+            control = functools.partial(self._command, self._control) if delayed else self._control
             q_targets = (np.asarray(q_targets, dtype=float) + self._bias).tolist()
         measured, taus, qds = [], [], []
         recording = meter.records is not None
@@ -245,6 +303,8 @@ class Simulator:
                 j = k // every
                 current = q_targets[j]
                 control(targetPositions=current, targetVelocities=qd_targets[j])
+            if delayed:
+                self._release()
             t0 = clock()
             step()
             stepping += clock() - t0

@@ -105,6 +105,42 @@ class Scene:
             c.setCollisionFilterPair(self.arm_body, self.floor, link, -1, 0)
         for j in range(-1, c.getNumJoints(self.arm_body)):
             c.changeDynamics(self.arm_body, j, linearDamping=0.0, angularDamping=0.0)
+        #: each moving link's nominal mass (kg) and inertia diagonal, by link index
+        self._arm_inertia = {j: (info[0], info[2]) for j in range(c.getNumJoints(self.arm_body))
+                             if (info := c.getDynamicsInfo(self.arm_body, j))[0] > 0}
+        #: the arm joints' nominal viscous damping (the URDF's), N·m·s/rad
+        self.joint_damping = tuple(c.getJointInfo(self.arm_body, j)[6] for j in self.joint_ids)
+
+    # ------------------------------------------------------------------ what can vary
+    def set_dynamics(self, body: int, *, mass: float | None = None, lateral_friction: float | None = None,
+                     rolling_friction: float | None = None, spinning_friction: float | None = None,
+                     restitution: float | None = None) -> None:
+        """Change a body's physical parameters (those given; PyBullet's ``changeDynamics`` of
+        its base)."""
+        names = {"mass": mass, "lateralFriction": lateral_friction, "rollingFriction": rolling_friction,
+                 "spinningFriction": spinning_friction, "restitution": restitution}
+        given = {k: float(v) for k, v in names.items() if v is not None}
+        if given:
+            self.client.changeDynamics(body, -1, **given)
+            self.changed()
+
+    def set_arm_dynamics(self, mass_scale: float = 1.0, joint_damping: float | None = None) -> None:
+        """Every moving link of the arm (and the gripper) at ``mass_scale`` times its nominal
+        mass and inertia; every arm joint with viscous ``joint_damping`` (N·m·s/rad; None: the
+        nominal :attr:`joint_damping`)."""
+        c = self.client
+        for j, (mass, inertia) in self._arm_inertia.items():
+            c.changeDynamics(self.arm_body, j, mass=mass * mass_scale,
+                             localInertiaDiagonal=[v * mass_scale for v in inertia])
+        for j, nominal in zip(self.joint_ids, self.joint_damping):
+            c.changeDynamics(self.arm_body, j, jointDamping=float(nominal if joint_damping is None else joint_damping))
+        self.changed()
+
+    def dynamics_of(self, body: int, link: int = -1) -> dict[str, float]:
+        """A body's (link's) mass, frictions and restitution as PyBullet holds them."""
+        info = self.client.getDynamicsInfo(body, link)
+        return {"mass": info[0], "lateral_friction": info[1], "inertia_diagonal": tuple(info[2]),
+                "restitution": info[5], "rolling_friction": info[6], "spinning_friction": info[7]}
 
     # ------------------------------------------------------------------ bodies
     def add_sphere(self, radius: float, mass: float, position, color=(0.85, 0.1, 0.1, 1.0), *,

@@ -4,6 +4,7 @@ places it in ``reset``, reads it for the observation), the goal above it, reward
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -81,6 +82,31 @@ class BallReadings:
     """What every ball task reads of its ball (``self.ball``, ``self.ball_radius``,
     ``self.sim``): its state, whether the fingers hold it, the achieved goal and the ball's
     rows of the observation."""
+
+    def build_ball_sizes(self, radii) -> None:
+        """Build a ball of each radius in ``radii`` (m) beside the task's own, parked off the
+        workspace, for :meth:`use_ball_size` to put one in play per episode (domain
+        randomization of the radius: PyBullet cannot resize a body)."""
+        self._sizes = {round(float(self.ball_spec.radius), 9): self.ball}
+        for r in map(float, radii):
+            if round(r, 9) not in self._sizes:
+                body = dataclasses.replace(self.ball_spec, radius=r).build(self.sim, self._parking(len(self._sizes), r))
+                self._sizes[round(r, 9)] = body
+
+    def use_ball_size(self, radius: float) -> None:
+        """Put the ball of ``radius`` (one :meth:`build_ball_sizes` built) in play and park the
+        others; the task's next :meth:`reset` places it."""
+        key = round(float(radius), 9)
+        if key not in self._sizes:
+            raise ValueError(f"no ball of radius {radius} m was built (sizes: {sorted(self._sizes)})")
+        for i, (r, body) in enumerate(self._sizes.items()):
+            if r != key:
+                self.sim.scene.place(body, self._parking(i, r))
+        self.ball, self.ball_radius = self._sizes[key], float(radius)
+
+    @staticmethod
+    def _parking(i: int, radius: float) -> tuple[float, float, float]:
+        return (10.0 + 0.5 * i, 10.0, radius)
 
     def ball_state(self) -> tuple[np.ndarray, np.ndarray]:
         """The ball's position (3,) m and velocity (3,) m/s."""

@@ -46,7 +46,7 @@ WALL_COLOR = (0.55, 0.5, 0.45, 1.0)
 
 #: The wall's rows of the observation table, after the ball's.
 WALL_FIELDS: tuple[ObsField, ...] = (
-    ObsField("wall", 3, 10.0, "wall centre (of its part above the floor), m"),
+    ObsField("wall", 3, 10.0, "wall centre (of its part above the floor), m", noise="position"),
     ObsField("wall_half_extents", 3, 1.0,
              "wall half thickness (along the home-to-ball line), half width, half height, m"),
     ObsField("wall_yaw", 1, np.pi / 2 + 0.01, "angle of the wall's thickness axis from x, rad, in [-π/2, π/2)"),

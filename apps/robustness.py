@@ -1,0 +1,196 @@
+"""The robustness table: the reference planner and the published models under domain
+randomization, each factor alone at two magnitudes (its range in the "mild" and in the
+"strong" preset) and all factors together, on unseen episodes, with 95% intervals.
+
+    python -m arm6r_gym.apps.robustness --out results/robustness [--episodes 500] [--jobs 2]
+
+Every (condition, policy) cell is a file under ``OUT/cells/`` written when it finishes, so an
+interrupted run resumes where it stopped (``--force`` recomputes them). ``OUT/robustness.md``
+is the table, ``OUT/robustness.png`` the figure (success against magnitude, one line per
+policy), ``OUT/robustness.json`` everything. The camera factors act on image observations
+only, so the table, of state-vector policies, leaves them out.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+__all__ = ["POLICIES", "conditions", "main", "run"]
+
+_ROOT = Path(__file__).resolve().parents[1]          # the checkout (apps/ is arm6r_gym.apps)
+#: The policies of the table: name -> (env id, policy spec of ``arm6r eval``).
+POLICIES: dict[str, tuple[str, str]] = {
+    "planner": ("Arm6RBallGraspViaPointDense-v0", "planner"),
+    "sac_viapoint_dense": ("Arm6RBallGraspViaPointDense-v0", str(_ROOT / "models" / "sac_viapoint_dense.zip")),
+    "sac_her_viapoint": ("Arm6RBallGraspViaPoint-v0", str(_ROOT / "models" / "sac_her_viapoint.zip")),
+}
+#: The first unseen episode's seed (the published evaluations').
+SEED = 100_000
+
+
+def conditions(factors: list[str] | None = None) -> list[tuple[str, str, int, object]]:
+    """(name, factor, magnitude 0/1/2, randomize spec) of every condition: the fixed world,
+    each factor alone at its mild and its strong range, and every factor together."""
+    from arm6r_gym.envs.randomize import PRESETS
+
+    state_factors = [f for f in PRESETS["strong"] if not f.startswith("camera_")]
+    chosen = state_factors if factors is None else factors
+    unknown = [f for f in chosen if f not in state_factors]
+    if unknown:
+        raise ValueError(f"--factors: no state factor {unknown[0]!r} (factors: {', '.join(state_factors)})")
+    out = [("nominal", "nominal", 0, "none")]
+    for f in chosen:
+        for magnitude, preset in ((1, "mild"), (2, "strong")):
+            if f in PRESETS[preset]:
+                out.append((f"{f} {preset}", f, magnitude, {f: list(PRESETS[preset][f])}))
+    out += [("all mild", "all", 1, "mild"), ("all strong", "all", 2, "strong")]
+    return out
+
+
+def _cell(job) -> dict:
+    name, factor, magnitude, spec, policy, episodes = job
+    from arm6r_gym.agents.evaluate import evaluate
+
+    env_id, pol = POLICIES[policy]
+    r = evaluate(env_id, policy=pol, episodes=episodes, seed=SEED, progress=False,
+                 env_kwargs={"randomize": spec})
+    return {"condition": name, "factor": factor, "magnitude": magnitude, "randomize": spec, "policy": policy,
+            "env_id": env_id, "episodes": r["episodes"], "success_rate": r["success_rate"],
+            "success_ci95": r["success_ci95"], "mean_return": r["mean_return"],
+            "ik_failures_per_episode": r["ik_failures_per_episode"], "seed": SEED}
+
+
+def run(out: str | Path, episodes: int = 500, policies: list[str] | None = None, factors: list[str] | None = None,
+        jobs: int = 1, force: bool = False) -> list[dict]:
+    """Evaluate every (condition, policy) cell not yet in ``out/cells`` and write the table,
+    the figure and the JSON; returns the cells."""
+    from arm6r_gym import checks
+
+    episodes = checks.integer("episodes", episodes, 1)
+    jobs = checks.integer("jobs", jobs, 1)
+    policies = list(POLICIES) if policies is None else policies
+    for p in policies:
+        checks.choice("policy", p, list(POLICIES))
+    out = Path(out)
+    cells_dir = out / "cells"
+    cells_dir.mkdir(parents=True, exist_ok=True)
+    todo, done = [], {}
+    for name, factor, magnitude, spec in conditions(factors):
+        for p in policies:
+            path = cells_dir / f"{name.replace(' ', '_')}__{p}.json"
+            if path.exists() and not force:
+                cell = json.loads(path.read_text())
+                if cell["episodes"] == episodes:
+                    done[path] = cell
+                    continue
+            todo.append((path, (name, factor, magnitude, spec, p, episodes)))
+    print(f"robustness: {len(todo)} cells to run, {len(done)} already done, {episodes} episodes each",
+          file=sys.stderr, flush=True)
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        futures = {pool.submit(_cell, job): path for path, job in todo}
+        for i, (future, path) in enumerate(futures.items(), 1):
+            cell = future.result()
+            tmp = path.with_suffix(".tmp")
+            tmp.write_text(json.dumps(cell, indent=1) + "\n")
+            os.replace(tmp, path)                      # a killed run leaves whole cells only
+            done[path] = cell
+            print(f"robustness: [{i}/{len(todo)}] {cell['condition']:<34} {cell['policy']:<20} "
+                  f"{100 * cell['success_rate']:5.1f}%", file=sys.stderr, flush=True)
+    order = {(c[0], p): i for i, (c, p) in enumerate((c, p) for c in conditions(factors) for p in policies)}
+    cells = sorted(done.values(), key=lambda c: order.get((c["condition"], c["policy"]), len(order)))
+    cells = [c for c in cells if (c["condition"], c["policy"]) in order]
+    (out / "robustness.json").write_text(json.dumps({"episodes": episodes, "seed": SEED, "cells": cells},
+                                                    indent=1) + "\n")
+    (out / "robustness.md").write_text(table(cells, policies))
+    figure(cells, policies, out / "robustness.png")
+    return cells
+
+
+def table(cells: list[dict], policies: list[str]) -> str:
+    """Markdown: one row per condition, success (95% interval) per policy."""
+    by = {(c["condition"], c["policy"]): c for c in cells}
+    names = list(dict.fromkeys(c["condition"] for c in cells))
+    n = cells[0]["episodes"] if cells else 0
+    lines = [f"Success on {n} unseen episodes (seeds {SEED}-{SEED + n - 1}), 95% Wilson intervals; a factor's "
+             "range is the preset's (mild, strong), the others fixed.", "",
+             "| condition | range | " + " | ".join(policies) + " |", "|---|---|" + "---|" * len(policies)]
+    for name in names:
+        first = next(by[(name, p)] for p in policies if (name, p) in by)
+        spec = first["randomize"]
+        rng = (f"[{spec[first['factor']][0]:g}, {spec[first['factor']][1]:g}]" if isinstance(spec, dict)
+               else ("fixed world" if spec == "none" else f"preset {spec}"))
+        row = []
+        for p in policies:
+            c = by.get((name, p))
+            row.append("" if c is None else
+                       f"{100 * c['success_rate']:.1f}% [{100 * c['success_ci95'][0]:.0f}, "
+                       f"{100 * c['success_ci95'][1]:.0f}]")
+        lines.append(f"| {name} | {rng} | " + " | ".join(row) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def figure(cells: list[dict], policies: list[str], path: Path) -> None:
+    """Success against magnitude (fixed, mild, strong), one panel per factor, one line per policy."""
+    from arm6r_gym.plotting import pyplot
+
+    plt = pyplot()
+    nominal = {c["policy"]: c for c in cells if c["factor"] == "nominal"}
+    factors = list(dict.fromkeys(c["factor"] for c in cells if c["factor"] != "nominal"))
+    cols = 4
+    rows = max(1, -(-len(factors) // cols))
+    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 2.4 * rows), sharey=True, squeeze=False)
+    for ax, factor in zip(axes.ravel(), factors):
+        for p in policies:
+            pts = sorted([(0, nominal[p])] if p in nominal else [], key=lambda t: t[0])
+            pts += sorted((c["magnitude"], c) for c in cells if c["factor"] == factor and c["policy"] == p)
+            if not pts:
+                continue
+            x = [m for m, _ in pts]
+            y = [100 * c["success_rate"] for _, c in pts]
+            lo = [100 * c["success_ci95"][0] for _, c in pts]
+            hi = [100 * c["success_ci95"][1] for _, c in pts]
+            ax.plot(x, y, marker="o", label=p)
+            ax.fill_between(x, lo, hi, alpha=0.15)
+        ax.set_title(factor, fontsize=9)
+        ax.set_xticks([0, 1, 2], ["fixed", "mild", "strong"], fontsize=8)
+        ax.set_ylim(-2, 102)
+        ax.grid(alpha=0.3)
+    for ax in axes.ravel()[len(factors):]:
+        ax.axis("off")
+    axes[0, 0].set_ylabel("success, %")
+    axes[0, 0].legend(fontsize=7, loc="lower left")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _split(text: str | None) -> list[str] | None:
+    return None if text is None else [x.strip() for x in text.split(",") if x.strip()]
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m arm6r_gym.apps.robustness", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", required=True, help="folder of the cells, table, figure and JSON")
+    parser.add_argument("--episodes", type=int, default=500, help="unseen episodes per cell")
+    parser.add_argument("--policies", default=None, help=f"comma-separated, of {', '.join(POLICIES)} (default all)")
+    parser.add_argument("--factors", default=None, help="comma-separated state factors (default all)")
+    parser.add_argument("--jobs", type=int, default=1, help="cells evaluated at once, one process each")
+    parser.add_argument("--force", action="store_true", help="recompute cells already in OUT/cells")
+    args = parser.parse_args(argv)
+    try:
+        cells = run(args.out, args.episodes, _split(args.policies), _split(args.factors), args.jobs, args.force)
+    except ValueError as err:
+        print(f"robustness: {err}", file=sys.stderr)
+        return 2
+    print(table(cells, _split(args.policies) or list(POLICIES)), end="")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
