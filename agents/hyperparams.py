@@ -29,7 +29,7 @@ __all__ = ["ALGOS", "BUDGET_KEYS", "TRAINER_KEYS", "algo_class", "algo_kwargs", 
 ALGOS = ("ppo", "sac", "td3", "tqc")
 #: Keys of a hyperparameter entry that the trainer reads; the others go to the algorithm.
 TRAINER_KEYS = {"n_timesteps", "n_envs", "vec_env", "her", "env_kwargs", "eval_freq",
-                "eval_episodes", "max_minutes", "env_id", "algo", "demos"}
+                "eval_episodes", "max_minutes", "env_id", "algo", "demos", "demos_dataset"}
 #: The run's budget, totals over its calls: the keys a resume may change (--timesteps,
 #: --max-minutes or --hp); every other --hp key a resume gives must equal the run's value.
 BUDGET_KEYS = ("n_timesteps", "max_minutes")
@@ -154,7 +154,19 @@ def resolve_hyperparams(args: TrainArgs, cls, run: Path) -> dict:
     demos = integer(f"{source}: demos", hp.get("demos", 0), 0, 10_000)
     if demos and args.algo == "ppo":
         raise ValueError(f"{source}: demos fill a replay buffer: they need sac, td3 or tqc, not ppo")
+    _check_demos_dataset(hp.get("demos_dataset"), args.algo, source)
     return hp
+
+
+def _check_demos_dataset(dataset, algo: str, source: str) -> None:
+    """``demos_dataset``: None, or a Minari dataset folder or id for an off-policy algorithm."""
+    if dataset is None:
+        return
+    if not isinstance(dataset, str) or not dataset.strip():
+        raise ValueError(f"{source}: demos_dataset must be a Minari dataset folder or id (a string), "
+                         f"got {short(dataset)}")
+    if algo == "ppo":
+        raise ValueError(f"{source}: demos_dataset fills a replay buffer: it needs sac, td3 or tqc, not ppo")
 
 
 def algo_kwargs(hp: dict, env, algo: str) -> dict:

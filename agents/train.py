@@ -174,6 +174,18 @@ def _train(given: TrainArgs, argv: list[str], stop: SignalStop) -> Path:
                 demo = {"demo_transitions": n, "demo_time_s": time.perf_counter() - t_demo}
                 print(f"arm6r train: {n} transitions of {hp['demos']} planner episodes in the replay "
                       "buffer", file=sys.stderr)
+            if hp.get("demos_dataset"):
+                from arm6r_gym.agents.demos import add_dataset_demonstrations
+
+                t_demo = time.perf_counter()
+                added = add_dataset_demonstrations(model, env, hp["demos_dataset"], args.env, env_kwargs)
+                demo = {"demo_transitions": demo.get("demo_transitions", 0) + added["transitions"],
+                        "demo_time_s": demo.get("demo_time_s", 0.0) + time.perf_counter() - t_demo,
+                        "dataset_transitions": added["transitions"]}
+                print(f"arm6r train: {added['transitions']} transitions of {added['episodes']} episodes of the "
+                      f"dataset {hp['demos_dataset']} in the replay buffer"
+                      + (f" ({added['left_out']} left out: the {n_envs} env slots run out together)"
+                         if added["left_out"] else ""), file=sys.stderr)
         model.env_id = args.env                         # saved in every zip: eval checks it
         record_call(run, args, hp, argv)
         stop.mode = "flag"                              # from here a signal saves the model

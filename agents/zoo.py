@@ -26,7 +26,7 @@ from arm6r_gym.envs import ENV_IDS
 __all__ = ["ZOO_DIR", "render", "to_zoo"]
 
 ZOO_DIR = Path(__file__).resolve().parents[1] / "configs" / "zoo"
-_DROPPED = ("vec_env", "eval_freq", "eval_episodes", "max_minutes", "demos")
+_DROPPED = ("vec_env", "eval_freq", "eval_episodes", "max_minutes", "demos", "demos_dataset")
 _HEADER = ("# RL Baselines3 Zoo hyperparameters for {algo}, one entry per env id. GENERATED from\n"
            "# configs/train/{algo}.yml by `python -m arm6r_gym.agents.zoo`: edit that file, not this one.\n"
            "#   python -m rl_zoo3.train --algo {algo} --env ENV_ID --gym-packages arm6r_gym \\\n"

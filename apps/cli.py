@@ -61,6 +61,32 @@ def cmd_train(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_dataset(args: argparse.Namespace) -> int:
+    from arm6r_gym.agents.dataset import record_dataset
+    from arm6r_gym.agents.evaluate import Interrupted
+
+    try:
+        s = record_dataset(args.env, policy=args.policy, episodes=args.episodes, out=args.out, noise=args.noise,
+                           seed=args.seed, force=args.force, name=args.name, ref_episodes=args.ref_episodes,
+                           progress=not args.no_progress, command=" ".join(["arm6r", *sys.argv[1:]]))
+    except Interrupted as stopped:
+        print(f"arm6r dataset: {stopped}", file=sys.stderr)
+        return stopped.exit_code
+    rows = [("dataset", s["dataset_id"]), ("path", s["path"]), ("env", args.env), ("policy", s["policy"]),
+            ("noise (std, normalised action)", f"{s['noise']:g}"),
+            ("episodes / steps",
+             f"{s['episodes']} / {s['steps']} (seeds {s['seed']} to {s['seed'] + s['episodes'] - 1})"),
+            ("success rate", f"{100 * s['success_rate']:.1f}%"), ("mean return", f"{s['mean_return']:.3f}"),
+            ("ref min / max score (random / planner)",
+             f"{s['ref_min_score']:.3f} / {s['ref_max_score']:.3f} ({s['ref_episodes']} episodes each)"),
+            ("wall time", f"{s['wall_time_s']:.1f} s")]
+    w = max(len(a) for a, _ in rows)
+    print("\n".join(f"{a:<{w}}  {b}" for a, b in rows))
+    print(f"load: MINARI_DATASETS_PATH={s['root']} python -c \"import minari; "
+          f"d = minari.load_dataset('{s['dataset_id']}')\"")
+    return 0
+
+
 def _locks(*paths: str | None) -> contextlib.ExitStack:
     """The outputs' locks (:func:`arm6r_gym.files.hold_lock`), held until the stack closes."""
     from arm6r_gym.files import hold_lock
@@ -352,6 +378,31 @@ def build_parser() -> argparse.ArgumentParser:
                    help="evaluate a model zip on another env id than the one it records it was trained on")
     p.add_argument("--force", action="store_true", help="overwrite existing --json/--video files")
     p.set_defaults(func=cmd_eval)
+
+    p = sub.add_parser("dataset", help="record a Minari offline-RL dataset (planner, noisy planner, random, model)",
+                       formatter_class=fmt,
+                       description="Records whole episodes with Minari's DataCollector into the dataset "
+                                   "arm6r/<task>-<mode>-<reward>/<variant>-v0 under --out (variant: expert for the "
+                                   "planner, medium with --noise, random, model-<stem> for a zip; --name overrides "
+                                   "it). Episode k resets with seed --seed + k. Needs the minari extra.")
+    p.add_argument("--env", default="Arm6RBallGraspViaPoint-v0",
+                   help="environment id (default Arm6RBallGraspViaPoint-v0)")
+    p.add_argument("--policy", default="planner", help="planner | random | PATH.zip")
+    p.add_argument("--episodes", type=int, default=100, help="number of episodes to record")
+    p.add_argument("--out", default=None, metavar="DIR",
+                   help="datasets root: the dataset goes to DIR/<dataset id>/ (default: $MINARI_DATASETS_PATH, else "
+                        "~/.minari/datasets, where Minari looks)")
+    p.add_argument("--noise", type=float, default=0.0, metavar="EPS",
+                   help="Gaussian action noise, std EPS on the action normalised to [-1, 1], then clipped to the box "
+                        "(default 0; the planner with noise is the 'medium' variant)")
+    p.add_argument("--seed", type=int, default=0, help="episode k resets with seed SEED + k, 0 to 2**32 - 1")
+    p.add_argument("--name", default=None, help="the variant part of the dataset id (default: expert, medium, random "
+                                                "or model-<stem>)")
+    p.add_argument("--ref-episodes", type=int, default=100, metavar="N",
+                   help="episodes of random actions and of the planner that give the reference min/max scores")
+    p.add_argument("--force", action="store_true", help="replace an existing dataset (only one arm6r dataset made)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_dataset)
 
     p = sub.add_parser("plot", help="figures of the source's results", formatter_class=fmt)
     p.add_argument("what", choices=["trajectory", "curves"], help="trajectory: joint angle/velocity/"
