@@ -133,6 +133,14 @@ def cmd_eval(args: argparse.Namespace) -> int:
             check_output(args.video, args.force, (".gif", ".mp4"))
 
     seed = _seed(args.seed)
+    env_kwargs = _mapping("--env-kwargs", args.env_kwargs) or {}
+    if args.randomize is not None:
+        if "randomize" in env_kwargs:
+            raise ValueError("--randomize and --env-kwargs' randomize both given: give it once")
+        from arm6r_gym.envs.randomize import Randomization
+
+        Randomization(args.randomize)                 # a bad preset, file or factor fails now, naming it
+        env_kwargs["randomize"] = args.randomize
     # Outputs are checked before any episode runs: a bad path fails in a second, not after the run;
     # again once their locks are held (another writer may have just finished)
     check_outputs()
@@ -142,7 +150,7 @@ def cmd_eval(args: argparse.Namespace) -> int:
         try:
             report = evaluate(args.env, policy=args.policy, episodes=args.episodes, seed=seed,
                               interpolation=args.interpolation, n_envs=args.n_envs, video=args.video,
-                              progress=not args.no_progress, env_kwargs=_mapping("--env-kwargs", args.env_kwargs),
+                              progress=not args.no_progress, env_kwargs=env_kwargs,
                               allow_env_mismatch=args.allow_env_mismatch)
         except Interrupted as stopped:
             print(f"arm6r eval: {stopped}", file=sys.stderr)
@@ -376,6 +384,8 @@ def build_parser() -> argparse.ArgumentParser:
                         "'{action_mode_kwargs: {unreachable: stay}}'")
     p.add_argument("--allow-env-mismatch", action="store_true",
                    help="evaluate a model zip on another env id than the one it records it was trained on")
+    p.add_argument("--randomize", default=None, metavar="PRESET|FILE",
+                   help="domain randomization: none, mild, strong, or a YAML file of factor ranges")
     p.add_argument("--force", action="store_true", help="overwrite existing --json/--video files")
     p.set_defaults(func=cmd_eval)
 

@@ -5,7 +5,9 @@ randomization, each factor alone at two magnitudes (its range in the "mild" and 
     python -m arm6r_gym.apps.robustness --out results/robustness [--episodes 500] [--jobs 2]
 
 Every (condition, policy) cell is a file under ``OUT/cells/`` written when it finishes, so an
-interrupted run resumes where it stopped (``--force`` recomputes them). ``OUT/robustness.md``
+interrupted run resumes where it stopped (``--force`` recomputes them). With
+``--planner-everywhere PRESET`` it measures the planner under a preset on every task and
+action mode instead (``OUT/planner_PRESET.md``). ``OUT/robustness.md``
 is the table, ``OUT/robustness.png`` the figure (success against magnitude, one line per
 policy), ``OUT/robustness.json`` everything. The camera factors act on image observations
 only, so the table, of state-vector policies, leaves them out.
@@ -20,7 +22,7 @@ import sys
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-__all__ = ["POLICIES", "conditions", "main", "run"]
+__all__ = ["POLICIES", "conditions", "main", "planner_on_every_task", "run"]
 
 _ROOT = Path(__file__).resolve().parents[1]          # the checkout (apps/ is arm6r_gym.apps)
 #: The policies of the table: name -> (env id, policy spec of ``arm6r eval``).
@@ -111,6 +113,57 @@ def run(out: str | Path, episodes: int = 500, policies: list[str] | None = None,
     return cells
 
 
+def planner_on_every_task(out: str | Path, preset: str = "mild", episodes: int = 100, jobs: int = 1,
+                          force: bool = False) -> str:
+    """The reference planner under ``preset`` on every task and action mode (the sparse ids:
+    the reward does not change what the planner does), ``episodes`` unseen episodes each;
+    writes ``out/planner_<preset>.md`` and ``.json`` and returns the table."""
+    from arm6r_gym.envs.registry import MODES, TASKS
+
+    out = Path(out)
+    cells_dir = out / "cells"
+    cells_dir.mkdir(parents=True, exist_ok=True)
+    results, todo = {}, []
+    for task in TASKS:
+        for mode in MODES:
+            path = cells_dir / f"planner_{preset}__{task}_{mode}.json"
+            if path.exists() and not force and json.loads(path.read_text())["episodes"] == episodes:
+                results[(task, mode)] = json.loads(path.read_text())
+            else:
+                todo.append((path, (task, mode, preset, episodes)))
+    print(f"robustness: the planner under {preset!r}: {len(todo)} ids to run", file=sys.stderr, flush=True)
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        for path, future in [(path, pool.submit(_planner_cell, job)) for path, job in todo]:
+            cell = future.result()
+            tmp = path.with_suffix(".tmp")
+            tmp.write_text(json.dumps(cell, indent=1) + "\n")
+            os.replace(tmp, path)
+            results[(cell["task"], cell["mode"])] = cell
+            print(f"robustness: {cell['env_id']:<36} {100 * cell['success_rate']:5.1f}%", file=sys.stderr, flush=True)
+    lines = [f"The reference planner under the {preset!r} preset: success on {episodes} unseen episodes "
+             f"(seeds {SEED}-{SEED + episodes - 1}), 95% Wilson intervals.", "",
+             "| task | " + " | ".join(MODES) + " |", "|---|" + "---|" * len(MODES)]
+    for task in TASKS:
+        row = [f"{100 * c['success_rate']:.1f}% [{100 * c['success_ci95'][0]:.0f}, {100 * c['success_ci95'][1]:.0f}]"
+               for c in (results[(task, m)] for m in MODES)]
+        lines.append(f"| {task} | " + " | ".join(row) + " |")
+    text = "\n".join(lines) + "\n"
+    (out / f"planner_{preset}.md").write_text(text)
+    (out / f"planner_{preset}.json").write_text(json.dumps(list(results.values()), indent=1) + "\n")
+    return text
+
+
+def _planner_cell(job) -> dict:
+    task, mode, preset, episodes = job
+    from arm6r_gym.agents.evaluate import evaluate
+
+    env_id = f"Arm6RBall{task}{mode}-v0"
+    r = evaluate(env_id, policy="planner", episodes=episodes, seed=SEED, progress=False,
+                 env_kwargs={"randomize": preset})
+    return {"task": task, "mode": mode, "env_id": env_id, "preset": preset, "episodes": r["episodes"],
+            "success_rate": r["success_rate"], "success_ci95": r["success_ci95"], "seed": SEED}
+
+
 def table(cells: list[dict], policies: list[str]) -> str:
     """Markdown: one row per condition, success (95% interval) per policy."""
     by = {(c["condition"], c["policy"]): c for c in cells}
@@ -182,7 +235,17 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--factors", default=None, help="comma-separated state factors (default all)")
     parser.add_argument("--jobs", type=int, default=1, help="cells evaluated at once, one process each")
     parser.add_argument("--force", action="store_true", help="recompute cells already in OUT/cells")
+    parser.add_argument("--planner-everywhere", default=None, metavar="PRESET",
+                        help="instead: the planner under PRESET on every task and action mode")
     args = parser.parse_args(argv)
+    if args.planner_everywhere is not None:
+        from arm6r_gym.envs.randomize import PRESETS
+
+        if args.planner_everywhere not in PRESETS:
+            print(f"robustness: --planner-everywhere must be one of {list(PRESETS)}", file=sys.stderr)
+            return 2
+        print(planner_on_every_task(args.out, args.planner_everywhere, args.episodes, args.jobs, args.force), end="")
+        return 0
     try:
         cells = run(args.out, args.episodes, _split(args.policies), _split(args.factors), args.jobs, args.force)
     except ValueError as err:

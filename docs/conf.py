@@ -75,10 +75,12 @@ def generated_pages() -> dict[str, str]:
     pages = {"observation.md": observation.markdown_table()}
     for name, mode in ACTION_MODES.items():
         pages[f"action_{name}.md"] = mode.TABLE
+    from arm6r_gym.envs import randomize
     from arm6r_gym.envs.core import task_class
     from arm6r_gym.envs.observation import ROBOT_FIELDS, ObservationTable
     from arm6r_gym.envs.registry import TASKS, markdown_id_table
 
+    pages["randomize_factors.md"] = randomize.markdown_table()
     pages["ids.md"] = markdown_id_table()
     for task in TASKS:
         pages[f"ids_{task}.md"] = markdown_id_table(task)

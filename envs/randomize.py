@@ -41,7 +41,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["FACTORS", "PRESETS", "RADIUS_LEVELS", "Factor", "Randomization"]
+__all__ = ["FACTORS", "PRESETS", "RADIUS_LEVELS", "Factor", "Randomization", "markdown_table"]
 
 
 @dataclass(frozen=True)
@@ -206,3 +206,20 @@ def _check_range(name: str, value) -> tuple[float, float]:
         raise ValueError(f"randomize factor {name!r} counts {f.unit}: the range needs whole numbers, "
                          f"got [{low:g}, {high:g}]")
     return low, high
+
+
+def markdown_table() -> str:
+    """| factor | meaning | unit | nominal | allowed | mild | strong | rows, for the docs."""
+    def rng(preset: str, name: str) -> str:
+        r = PRESETS[preset].get(name)
+        return "fixed" if r is None else f"[{r[0]:g}, {r[1]:g}]"
+
+    rows = ["| factor | what it varies | unit | nominal | allowed | mild | strong |", "|---|---|---|---|---|---|---|"]
+    for name, f in FACTORS.items():
+        nominal = f"{f.nominal:g}"
+        if name.endswith("_scale"):
+            nominal = "1 (" + ("the task's ball" if name.startswith("ball_") else "nominal") + ")"
+        allowed = f"{'(' if f.low_open else '['}{f.low:g}, {f.high:g}]"
+        rows.append(f"| `{name}` | {f.doc} | {f.unit or '-'} | {nominal} | {allowed} | {rng('mild', name)} | "
+                    f"{rng('strong', name)} |")
+    return "\n".join(rows)

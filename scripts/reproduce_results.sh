@@ -33,6 +33,7 @@ arm6r plot trajectory --joint 3 --seed 0 --spline --out docs/joint3_cubic_quinti
 arm6r demo --interpolation quintic --seed 3 --out docs/ball_grasp_quintic.gif --force
 if command -v xvfb-run >/dev/null; then
   xvfb-run -a -s "-screen 0 1280x800x24" arm6r gui --exit-after 6 --screenshot docs/gui.png
+  xvfb-run -a -s "-screen 0 1280x800x24" arm6r gui --task OverWall --exit-after 8 --screenshot docs/gui_over_wall.png
 fi
 
 # Benchmarks
