@@ -68,9 +68,9 @@ def _cell(job) -> dict:
 
 
 def run(out: str | Path, episodes: int = 500, policies: list[str] | None = None, factors: list[str] | None = None,
-        jobs: int = 1, force: bool = False) -> list[dict]:
+        jobs: int = 1, force: bool = False, figure_path: str | Path | None = None) -> list[dict]:
     """Evaluate every (condition, policy) cell not yet in ``out/cells`` and write the table,
-    the figure and the JSON; returns the cells."""
+    the figure (``figure_path``, default ``out/robustness.png``) and the JSON; returns the cells."""
     from arm6r_gym import checks
 
     episodes = checks.integer("episodes", episodes, 1)
@@ -109,7 +109,7 @@ def run(out: str | Path, episodes: int = 500, policies: list[str] | None = None,
     (out / "robustness.json").write_text(json.dumps({"episodes": episodes, "seed": SEED, "cells": cells},
                                                     indent=1) + "\n")
     (out / "robustness.md").write_text(table(cells, policies))
-    figure(cells, policies, out / "robustness.png")
+    figure(cells, policies, Path(figure_path) if figure_path else out / "robustness.png")
     return cells
 
 
@@ -235,6 +235,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--factors", default=None, help="comma-separated state factors (default all)")
     parser.add_argument("--jobs", type=int, default=1, help="cells evaluated at once, one process each")
     parser.add_argument("--force", action="store_true", help="recompute cells already in OUT/cells")
+    parser.add_argument("--figure", default=None, metavar="PNG",
+                        help="where the figure goes (default OUT/robustness.png)")
     parser.add_argument("--planner-everywhere", default=None, metavar="PRESET",
                         help="instead: the planner under PRESET on every task and action mode")
     args = parser.parse_args(argv)
@@ -247,7 +249,8 @@ def main(argv: list[str] | None = None) -> int:
         print(planner_on_every_task(args.out, args.planner_everywhere, args.episodes, args.jobs, args.force), end="")
         return 0
     try:
-        cells = run(args.out, args.episodes, _split(args.policies), _split(args.factors), args.jobs, args.force)
+        cells = run(args.out, args.episodes, _split(args.policies), _split(args.factors), args.jobs, args.force,
+                    args.figure)
     except ValueError as err:
         print(f"robustness: {err}", file=sys.stderr)
         return 2

@@ -23,6 +23,14 @@ arm6r eval --env Arm6RBallGraspViaPointDense-v0 --policy models/sac_viapoint_den
 arm6r eval --env Arm6RBallGraspViaPoint-v0 --policy models/sac_her_viapoint.zip --episodes 500 \
   --seed 100000 --no-progress --json results/published_sac_her_viapoint.json --force
 
+# Robustness under domain randomization: the planner and the published models, each factor
+# alone at its mild and strong range and all together (500 unseen episodes a cell; resumable),
+# and the planner under the mild preset on every task and action mode
+python -m arm6r_gym.apps.robustness --out results/robustness --episodes 500 --jobs "$(nproc)" \
+  --figure docs/robustness.png > /dev/null
+python -m arm6r_gym.apps.robustness --out results/robustness --planner-everywhere mild --episodes 100 \
+  --jobs "$(nproc)" > /dev/null
+
 # The source's cubic-vs-quintic comparison, measured in the physics
 arm6r compare-planners --n 100 --seed 0 --no-progress --json results/compare_planners.json --force \
   | tee results/compare_planners.md

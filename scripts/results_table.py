@@ -76,8 +76,11 @@ def sweep_table(name: str = "viapoint_reliable", checkpoint: int = 10_000) -> st
 
 def _label(env_id: str) -> str:
     """A table's name for a SAC configuration: the mode and reward, "+ HER" on the sparse one."""
-    mode = env_id.replace("Arm6RBallGrasp", "").replace("-v0", "")
-    return f"SAC, {mode}" if "Dense" in mode else f"SAC + HER, {mode}"
+    from arm6r_gym.envs.registry import spec_of
+
+    spec = spec_of(env_id)
+    mode = ("" if spec.task == "Grasp" else f"{spec.task} ") + spec.mode + ("Dense" if spec.reward == "dense" else "")
+    return f"SAC, {mode}" if spec.reward == "dense" else f"SAC + HER, {mode}"
 
 
 def study_table(name: str = "study") -> str:
