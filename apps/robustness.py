@@ -17,9 +17,10 @@ from __future__ import annotations
 
 import argparse
 import json
+import multiprocessing
 import os
 import sys
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from pathlib import Path
 
 __all__ = ["POLICIES", "conditions", "main", "planner_on_every_task", "run"]
@@ -93,7 +94,7 @@ def run(out: str | Path, episodes: int = 500, policies: list[str] | None = None,
             todo.append((path, (name, factor, magnitude, spec, p, episodes)))
     print(f"robustness: {len(todo)} cells to run, {len(done)} already done, {episodes} episodes each",
           file=sys.stderr, flush=True)
-    with ProcessPoolExecutor(max_workers=jobs) as pool:
+    with _pool(jobs) as pool:
         futures = {pool.submit(_cell, job): path for path, job in todo}
         for i, (future, path) in enumerate(futures.items(), 1):
             cell = future.result()
@@ -111,6 +112,23 @@ def run(out: str | Path, episodes: int = 500, policies: list[str] | None = None,
     (out / "robustness.md").write_text(table(cells, policies))
     figure(cells, policies, Path(figure_path) if figure_path else out / "robustness.png")
     return cells
+
+
+class _Inline(Executor):
+    """One job at a time in this process (``--jobs 1``): no child to fork."""
+
+    def submit(self, fn, /, *args, **kwargs) -> Future:
+        future: Future = Future()
+        future.set_result(fn(*args, **kwargs))
+        return future
+
+
+def _pool(jobs: int) -> Executor:
+    """``jobs`` worker processes, started by spawn (a fork of a process holding torch's or
+    PyBullet's threads can deadlock), or this process alone for one job."""
+    if jobs == 1:
+        return _Inline()
+    return ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"))
 
 
 def planner_on_every_task(out: str | Path, preset: str = "mild", episodes: int = 100, jobs: int = 1,
@@ -132,7 +150,7 @@ def planner_on_every_task(out: str | Path, preset: str = "mild", episodes: int =
             else:
                 todo.append((path, (task, mode, preset, episodes)))
     print(f"robustness: the planner under {preset!r}: {len(todo)} ids to run", file=sys.stderr, flush=True)
-    with ProcessPoolExecutor(max_workers=jobs) as pool:
+    with _pool(jobs) as pool:
         for path, future in [(path, pool.submit(_planner_cell, job)) for path, job in todo]:
             cell = future.result()
             tmp = path.with_suffix(".tmp")
