@@ -203,18 +203,21 @@ class _Actor:
         return np.clip(a, self.low, self.high).astype(self.space.dtype)
 
 
+def _episode(env, actor: _Actor, seed: int) -> tuple[float, int, dict]:
+    """One whole episode of ``actor`` from ``reset(seed=seed)``: its return, steps and last info."""
+    obs, info = env.reset(seed=seed)
+    actor.start(seed)
+    total, steps, done = 0.0, 0, False
+    while not done:
+        obs, reward, term, trunc, info = env.step(actor(obs))
+        total += float(reward)
+        steps += 1
+        done = term or trunc
+    return total, steps, info
+
+
 def _reference_score(env, actor: _Actor, episodes: int) -> float:
-    returns = []
-    for i in range(episodes):
-        obs, _ = env.reset(seed=REFERENCE_SEED + i)
-        actor.start(REFERENCE_SEED + i)
-        total, done = 0.0, False
-        while not done:
-            obs, reward, term, trunc, _ = env.step(actor(obs))
-            total += float(reward)
-            done = term or trunc
-        returns.append(total)
-    return float(np.mean(returns))
+    return float(np.mean([_episode(env, actor, REFERENCE_SEED + i)[0] for i in range(episodes)]))
 
 
 # ------------------------------------------------------------------------------ folders
@@ -365,14 +368,8 @@ def _record_into(minari, staging: Path, env_id: str, policy: str, episodes: int,
             actor = _Actor(policy, collector, env_id, noise)
             returns, successes, steps = [], [], 0
             for k in tqdm(range(episodes), desc=f"dataset {ds_id}", disable=not progress, unit="ep"):
-                obs, _ = collector.reset(seed=seed + k)
-                actor.start(seed + k)
-                total, done = 0.0, False
-                while not done:
-                    obs, reward, term, trunc, info = collector.step(actor(obs))
-                    total += float(reward)
-                    steps += 1
-                    done = term or trunc
+                total, n, info = _episode(collector, actor, seed + k)
+                steps += n
                 returns.append(total)
                 successes.append(bool(info.get("is_success", False)))
                 done_episodes += 1

@@ -228,6 +228,7 @@ class Arm6RTaskEnv(gym.Env):
         self.obs_table = ObservationTable(ROBOT_FIELDS + tuple(self.task.obs_fields))
         self._noise_rows = {kind: self.obs_table.rows(kind) for kind in ("position", "velocity")}
         self._episode_rng, self._drawn, self._episode_camera = None, {}, camera
+        self._obs_noise: list[tuple[np.ndarray, float]] = []    # (rows, std) of this episode's noise
         ball_factors = [f for f in self.randomization.ranges if f.startswith("ball_")]
         if ball_factors and not hasattr(self.task, "build_ball_sizes"):
             self.sim.close()
@@ -354,13 +355,10 @@ class Arm6RTaskEnv(gym.Env):
         (the goals stay exact: the reward is judged on the true state)."""
         if self.obs_mode == "rgb":
             return {k: v for k, v in full.items() if k != "observation"}
-        noisy = [(self._noise_rows[kind], self._drawn.get(f"obs_{kind}_noise", 0.0))
-                 for kind in ("position", "velocity")]
-        if any(std > 0 for _, std in noisy):
+        if self._obs_noise:
             vector = full["observation"].copy()
-            for rows, std in noisy:
-                if std > 0:
-                    vector[rows] += self._episode_rng.normal(0.0, std, rows.size).astype(np.float32)
+            for rows, std in self._obs_noise:
+                vector[rows] += self._episode_rng.normal(0.0, std, rows.size).astype(np.float32)
             full = {**full, "observation": vector}
         return full
 
@@ -393,6 +391,8 @@ class Arm6RTaskEnv(gym.Env):
                                 "pitch": self.camera["pitch"] + drawn.get("camera_pitch", 0.0),
                                 "distance": self.camera["distance"] + drawn.get("camera_distance", 0.0)}
         self._drawn = drawn
+        self._obs_noise = [(rows, drawn[f"obs_{kind}_noise"]) for kind, rows in self._noise_rows.items()
+                           if drawn.get(f"obs_{kind}_noise", 0.0) > 0 and rows.size]
         return dict(drawn)
 
     def _judge(self, obs: dict, info: dict):
