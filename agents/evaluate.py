@@ -200,10 +200,23 @@ def spaces_compatible(saved, current) -> bool:
 
 
 def _load_any(path: Path):
-    """Load an SB3 (or sb3-contrib) model without knowing which algorithm saved it: the
+    """Load an SB3, sb3-contrib or SBX model without knowing which algorithm saved it: the
     policy class stored in the zip decides, and each candidate's ``load`` checks it."""
     import stable_baselines3 as sb3
 
+    # For acting, a model trained with HER needs no replay buffer (and loading one would
+    # need the training env): load it with the default buffer class.
+    no_her = {"replay_buffer_class": None, "replay_buffer_kwargs": {}}
+    module = _policy_module(path)
+    if module.startswith("sbx."):
+        from arm6r_gym.agents.hyperparams import JAX_ALGOS, algo_class
+
+        name = module.split(".")[1]                   # sbx.sac.policies -> sac
+        algo = next((a for a, cls in JAX_ALGOS.items() if cls.lower() == name), None)
+        if algo is None:
+            raise ValueError(f"{path}: an SBX model of {name!r}, which arm6r-gym does not know "
+                             f"(known: {', '.join(JAX_ALGOS)})")
+        return algo_class(algo).load(path, device="cpu", custom_objects=no_her)
     candidates = [sb3.PPO, sb3.SAC, sb3.TD3, sb3.A2C, sb3.DDPG]
     try:
         import sb3_contrib
@@ -212,15 +225,25 @@ def _load_any(path: Path):
     except ImportError:
         pass
     errors = []
-    # For acting, a model trained with HER needs no replay buffer (and loading one would
-    # need the training env): load it with the default buffer class.
-    no_her = {"replay_buffer_class": None, "replay_buffer_kwargs": {}}
     for cls in candidates:
         try:
             return cls.load(path, device="cpu", custom_objects=no_her if cls not in (sb3.PPO, sb3.A2C) else None)
         except Exception as err:  # noqa: BLE001 - a wrong class raises many kinds of error
             errors.append(f"{cls.__name__}: {type(err).__name__}")
     raise ValueError(f"{path}: no Stable-Baselines3 algorithm could load it ({'; '.join(errors)})")
+
+
+def _policy_module(path: Path) -> str:
+    """The module of the policy class an SB3-format zip names ('' where it names none)."""
+    import json
+    import zipfile
+
+    try:
+        with zipfile.ZipFile(path) as archive:
+            data = json.loads(archive.read("data"))
+        return str(data.get("policy_class", {}).get("__module__", ""))
+    except (OSError, KeyError, ValueError, zipfile.BadZipFile, AttributeError):
+        return ""                                     # the loaders below say what is wrong
 
 
 def evaluate(env_id: str, policy: str = "planner", episodes: int = 100, seed: int = 1000,

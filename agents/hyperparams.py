@@ -23,10 +23,16 @@ from arm6r_gym.yamlfile import load_yaml, short
 if TYPE_CHECKING:
     from arm6r_gym.agents.train import TrainArgs
 
-__all__ = ["ALGOS", "BUDGET_KEYS", "TRAINER_KEYS", "algo_class", "algo_kwargs", "check_hyperparams",
-           "check_max_minutes", "load_hyperparams", "parse_overrides", "resolve_hyperparams"]
+__all__ = ["ALGOS", "BUDGET_KEYS", "JAX_ALGOS", "TORCH_ALGOS", "TRAINER_KEYS", "algo_class", "algo_kwargs",
+           "check_hyperparams", "check_max_minutes", "load_hyperparams", "one_xla_thread", "parse_overrides",
+           "resolve_hyperparams"]
 
-ALGOS = ("ppo", "sac", "td3", "tqc")
+#: Stable-Baselines3's algorithms (and sb3-contrib's TQC), on torch
+TORCH_ALGOS = ("ppo", "sac", "td3", "tqc")
+#: SBX's algorithms (Stable-Baselines3's interface, JAX underneath, each update one compiled
+#: function), behind the ``jax`` extra: the name here, the class in :mod:`sbx`
+JAX_ALGOS = {"sbx_sac": "SAC", "sbx_tqc": "TQC", "sbx_crossq": "CrossQ"}
+ALGOS = TORCH_ALGOS + tuple(JAX_ALGOS)
 #: Keys of a hyperparameter entry that the trainer reads; the others go to the algorithm.
 TRAINER_KEYS = {"n_timesteps", "n_envs", "vec_env", "her", "env_kwargs", "eval_freq",
                 "eval_episodes", "max_minutes", "env_id", "algo", "demos", "demos_dataset"}
@@ -46,10 +52,28 @@ def check_max_minutes(name: str, value) -> float | None:
                          f"got {value!r}") from None
 
 
+def one_xla_thread() -> None:
+    """One thread for XLA's CPU backend (JAX, SBX), as ``torch.set_num_threads(1)`` gives the
+    torch algorithms a core each. XLA reads its flags when JAX starts: a process that has
+    already imported JAX keeps what it had."""
+    import os
+    import sys
+
+    flags = os.environ.get("XLA_FLAGS", "")
+    if "jax" not in sys.modules and "xla_cpu_multi_thread_eigen" not in flags:
+        os.environ["XLA_FLAGS"] = f"{flags} --xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1".strip()
+
+
 def algo_class(algo: str):
-    """The Stable-Baselines3 (or sb3-contrib, for tqc) class of ``algo``."""
+    """The Stable-Baselines3 (sb3-contrib for tqc, SBX for the ``sbx_`` names) class of ``algo``."""
     import stable_baselines3 as sb3
 
+    if algo in JAX_ALGOS:
+        try:
+            import sbx
+        except ImportError:
+            raise ImportError(f"{algo} needs the optional extra: pip install 'arm6r-gym[jax]'") from None
+        return getattr(sbx, JAX_ALGOS[algo])
     if algo == "tqc":
         try:
             from sb3_contrib import TQC

@@ -34,7 +34,14 @@ from pathlib import Path
 
 from arm6r_gym.agents.demos import add_demonstrations
 from arm6r_gym.agents.evaluate import Interrupted, SignalStop, check_seed, children_ignore_sigint
-from arm6r_gym.agents.hyperparams import algo_class, algo_kwargs, check_max_minutes, resolve_hyperparams
+from arm6r_gym.agents.hyperparams import (
+    JAX_ALGOS,
+    algo_class,
+    algo_kwargs,
+    check_max_minutes,
+    one_xla_thread,
+    resolve_hyperparams,
+)
 from arm6r_gym.agents.run_folder import (
     check_run_dir,
     load_checkpoint,
@@ -146,6 +153,8 @@ def _train(given: TrainArgs, argv: list[str], stop: SignalStop) -> Path:
 
     args = resolve_call(given)
     check_env_id(args.env)
+    if args.algo in JAX_ALGOS and args.threads == 1:
+        one_xla_thread()
     cls = algo_class(args.algo)
     run = check_run_dir(args)
     hp = resolve_hyperparams(args, cls, run)

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import yaml
 
-from arm6r_gym.agents.hyperparams import ALGOS, load_hyperparams
+from arm6r_gym.agents.hyperparams import TORCH_ALGOS, load_hyperparams
 from arm6r_gym.envs import ENV_IDS
 
 __all__ = ["ZOO_DIR", "render", "to_zoo"]
@@ -56,7 +56,7 @@ def render(algo: str) -> str:
 
 def main(argv: list[str]) -> int:
     stale = []
-    for algo in ALGOS:
+    for algo in TORCH_ALGOS:
         path = ZOO_DIR / f"{algo}.yml"
         text = render(algo)
         if "--check" in argv:

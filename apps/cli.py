@@ -13,6 +13,7 @@ import contextlib
 import sys
 
 from arm6r_gym import __version__
+from arm6r_gym.agents.hyperparams import ALGOS
 
 __all__ = ["build_parser", "main"]
 
@@ -38,6 +39,11 @@ def cmd_bench(args: argparse.Namespace) -> int:
             print(bench.format_table(bench.bench_env(quick=args.quick), "Simulator and environments"))
         elif section == "tasks":
             print(bench.format_table(bench.bench_tasks(quick=args.quick), "Every task beside the ball grasp"))
+        elif section == "train":
+            print(bench.format_table(bench.bench_train(quick=args.quick), "The learner's decisions per second, "
+                                     "one core"))
+            print()
+            print(bench.format_table(bench.bench_vector(quick=args.quick), "Two envs on two cores"))
         print()
     return 0
 
@@ -324,10 +330,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("bench", help="print the benchmark tables (ratios against same-run references)",
                        formatter_class=_HelpFormatter)
-    p.add_argument("--only", choices=["all", "kinematics", "env", "tasks", "accuracy", "soak", "compare"],
+    p.add_argument("--only", choices=["all", "kinematics", "env", "tasks", "accuracy", "soak", "compare", "train"],
                    default="kinematics",
                    help="which table to print (soak: long random-action runs, RSS and non-finite counts; compare: "
-                        "EEDelta beside panda-gym and Fetch; neither is part of all)")
+                        "EEDelta beside panda-gym and Fetch; train: the learner's decisions per second by "
+                        "backend and settings, minutes; none of these three is part of all)")
     p.add_argument("--others-python", default=None, metavar="PYTHON",
                    help="for --only compare: an interpreter with panda-gym, gymnasium-robotics, mujoco<3.4 "
                         "(default: this one, with the 'compare' extra)")
@@ -344,7 +351,9 @@ def build_parser() -> argparse.ArgumentParser:
     _add_common(p)
     # not given (None): a new run takes the defaults, a resume the run's recorded values
     p.set_defaults(env=None, seed=None)
-    p.add_argument("--algo", choices=["ppo", "sac", "td3", "tqc"], default=None, help="algorithm (default sac)")
+    p.add_argument("--algo", choices=ALGOS, default=None,
+                   help="algorithm (default sac): Stable-Baselines3's on torch, or SBX's on JAX (sbx_*, the "
+                        "'jax' extra)")
     p.add_argument("--out", default="", help="run folder (default runs/ALGO_ENV_sSEED)")
     p.add_argument("--timesteps", type=_positive_int, default=None,
                    help="total environment steps of the run (a resume continues up to it)")

@@ -10,7 +10,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 import arm6r_gym  # noqa: F401
 from arm6r_gym.agents import PlannerPolicy
 from arm6r_gym.agents.evaluate import evaluate, wilson_interval
-from arm6r_gym.agents.hyperparams import load_hyperparams, parse_overrides
+from arm6r_gym.agents.hyperparams import algo_class, load_hyperparams, parse_overrides
 from arm6r_gym.agents.train import TrainArgs, train
 from arm6r_gym.envs.make import check_env_id
 
@@ -143,6 +143,51 @@ def test_every_algorithm_trains_a_few_steps(tmp_path, algo):
     run = train(TrainArgs(env="Arm6RBallGraspViaPoint-v0", algo=algo, out=str(tmp_path / algo), timesteps=32,
                           n_envs=1, hp=hp, progress=False), argv=["arm6r", "train"])
     assert (run / "model.zip").exists()
+
+
+@pytest.mark.filterwarnings("ignore:The last trajectory in the replay buffer will be truncated")
+def test_an_sbx_model_trains_with_her_resumes_and_loads_where_sb3_models_load(tmp_path):
+    pytest.importorskip("sbx")
+    from arm6r_gym.agents.evaluate import load_policy
+
+    run = tmp_path / "run"
+    args = TrainArgs(env="Arm6RBallGraspViaPoint-v0", algo="sbx_sac", out=str(run), timesteps=40,
+                     hp=["learning_starts=12", "eval_freq=30", "eval_episodes=1", "buffer_size=1000",
+                         "batch_size=16", "policy_kwargs={net_arch: [16]}"],
+                     progress=False, checkpoint_freq=20)
+    train(args, argv=["arm6r", "train"])
+    args.resume, args.timesteps, args.hp = True, 60, []
+    train(args, argv=["arm6r", "train", "--resume"])
+    assert json.loads((run / "summary.json").read_text())["timesteps"] == 60
+    import sbx
+
+    env = gym.make("Arm6RBallGraspViaPoint-v0")
+    policy = load_policy(str(run / "model.zip"), env, env_id="Arm6RBallGraspViaPoint-v0")
+    assert type(policy) is sbx.SAC, "the zip's policy class picks SBX's loader, not one of SB3's"
+    direct = sbx.SAC.load(run / "model.zip", custom_objects={"replay_buffer_class": None,
+                                                             "replay_buffer_kwargs": {}})
+    obs, _ = env.reset(seed=5)
+    np.testing.assert_array_equal(policy.predict(obs, deterministic=True)[0],
+                                  direct.predict(obs, deterministic=True)[0])
+    env.close()
+
+
+@pytest.mark.parametrize("algo", ["sbx_tqc", "sbx_crossq"])
+def test_every_sbx_algorithm_trains_a_few_steps(tmp_path, algo):
+    pytest.importorskip("sbx")
+    hp = ["eval_freq=1000", "eval_episodes=1", "policy_kwargs={net_arch: [16]}", "learning_starts=12",
+          "buffer_size=500", "batch_size=8"]
+    run = train(TrainArgs(env="Arm6RBallGraspViaPointDense-v0", algo=algo, out=str(tmp_path / algo), timesteps=32,
+                          hp=hp, progress=False), argv=["arm6r", "train"])
+    assert json.loads((run / "summary.json").read_text())["algo"] == algo
+
+
+def test_a_jax_algorithm_without_sbx_names_the_extra(monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "sbx", None)            # as if not installed
+    with pytest.raises(ImportError, match=r"arm6r-gym\[jax\]"):
+        algo_class("sbx_sac")
 
 
 def test_spaces_compatible_ignores_box_bounds_only():
