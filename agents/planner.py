@@ -20,9 +20,17 @@ from arm6r_gym.envs.robot import top_down_pose
 from arm6r_gym.kinematics import UnreachablePose
 from arm6r_gym.robot import Arm6R
 
-__all__ = ["PRE_GRASP_HEIGHT", "TASK_PLANNERS", "PlannerPolicy", "reference_via_points"]
+__all__ = ["APPROACH_GAIN", "PRE_GRASP_HEIGHT", "TASK_PLANNERS", "PlannerPolicy", "reference_via_points"]
 
 PRE_GRASP_HEIGHT = 0.08      # m above the ball centre
+#: EEDelta's closed loop steps this fraction of the way left to the target, up to the mode's
+#: largest step. A step of the whole way (1) overshoots where the arm answers a period late
+#: (actuation latency, docs/howto/randomization.md): the loop x ← x + k·e(t − 1) rings at
+#: k = 1 and settles at k = 1/2, with or without the delay. (JointDelta keeps the whole way:
+#: it adds its step to the commanded joints while the planner reads the measured ones, and only
+#: a half step on the whole approach settles there, which leaves the place task's episodes
+#: short of time: docs/results.md#robustness-under-domain-randomization.)
+APPROACH_GAIN = 0.5
 _HAND, _BALL, _REL = SLICES["hand"], SLICES["ball"], SLICES["ball_from_hand"]
 _OPENING = SLICES["opening"].start
 
@@ -134,7 +142,7 @@ class PlannerPolicy:
             return self._via_point(o, target, close)
         hand = o[_HAND]
         if isinstance(mode, EEDelta):
-            step = np.clip(_cylindrical_step(hand, target, mode.max_step) / mode.max_step, -1, 1)
+            step = np.clip(_cylindrical_step(hand, target, mode.max_step, APPROACH_GAIN) / mode.max_step, -1, 1)
             if self._phase(o) == "close":
                 step[:] = 0.0
             return np.array([*step, 0.0, 1.0 if close else -1.0], dtype=np.float32)
@@ -179,14 +187,15 @@ class PlannerPolicy:
         return np.array([*dq, 1.0 if close else -1.0], dtype=np.float32)
 
 
-def _cylindrical_step(hand: np.ndarray, target: np.ndarray, max_step: float) -> np.ndarray:
+def _cylindrical_step(hand: np.ndarray, target: np.ndarray, max_step: float, gain: float = 1.0) -> np.ndarray:
     """A Cartesian step (m) of at most ``max_step`` per axis that moves the hand towards the
     target in cylindrical coordinates about the base axis (radius, arc, height), so the path
     stays inside the annulus the top-down grasps live in instead of cutting a chord towards
-    the base, where the elbow runs out of range."""
+    the base, where the elbow runs out of range; ``gain`` of the way left, where that is
+    shorter."""
     rho, phi = np.hypot(hand[0], hand[1]), np.arctan2(hand[1], hand[0])
     rho_t, phi_t = np.hypot(target[0], target[1]), np.arctan2(target[1], target[0])
-    d_cyl = np.array([rho_t - rho, rho * ((phi_t - phi + np.pi) % (2 * np.pi) - np.pi), target[2] - hand[2]])
+    d_cyl = gain * np.array([rho_t - rho, rho * ((phi_t - phi + np.pi) % (2 * np.pi) - np.pi), target[2] - hand[2]])
     d_cyl *= min(1.0, max_step / max(np.abs(d_cyl).max(), 1e-12))
     radial = np.array([np.cos(phi), np.sin(phi), 0.0])
     tangent = np.array([-np.sin(phi), np.cos(phi), 0.0])
