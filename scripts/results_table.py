@@ -3,6 +3,7 @@
     python scripts/results_table.py                             # policies on 500 episodes
     python scripts/results_table.py --sweep viapoint_reliable   # a kept sweep, per seed
     python scripts/results_table.py --study study               # a kept sweep, per configuration
+    python scripts/results_table.py --learner                   # SB3's SAC beside SBX's, per seed
 """
 
 import json
@@ -117,6 +118,51 @@ def study_table(name: str = "study") -> str:
     return "\n".join(rows)
 
 
+#: The learner study's runs by env id: (backend, kept sweep, algorithm), the reference (SB3's
+#: SAC, the published settings) first
+_VIAPOINT = (("SB3 SAC, 256x256", "viapoint_demos300", "sac"), ("SBX SAC, 128x128", "learner_sbx_viapoint", "sbx_sac"))
+LEARNERS = {"Arm6RBallGraspViaPointDense-v0": _VIAPOINT, "Arm6RBallGraspViaPoint-v0": _VIAPOINT,
+            "Arm6RBallGraspEEDeltaDense-v0": (("SB3 SAC, 256x256", "study", "sac"),
+                                              ("SBX SAC, 128x128", "learner_sbx_eedelta", "sbx_sac"))}
+
+
+def learner_table(seeds: tuple[int, ...] = (1, 2, 3)) -> str:
+    """Per env id, backend and seed (the seeds both backends ran): decisions per second over the
+    run (its decisions over its wall time, demonstrations and evaluations included), success
+    at equal decisions (the evaluations both have) and decisions and minutes to 90%."""
+    from arm6r_gym.agents.curves import load_curve
+
+    runs = {}
+    for env_id, learners in LEARNERS.items():
+        for backend, sweep, algo in learners:
+            for seed in seeds:
+                folder = R / "sweeps" / sweep / "runs" / f"{algo}_{env_id}_s{seed}"
+                if (folder / "summary.json").exists():
+                    summary = json.loads((folder / "summary.json").read_text())
+                    runs[(env_id, backend, seed)] = (load_curve(folder), summary)
+    rows = []
+    for env_id, learners in LEARNERS.items():
+        found = [(b, s) for (e, b, s) in runs if e == env_id]
+        if not found:
+            continue
+        grids = [set(runs[(env_id, b, s)][0]["steps"].astype(int).tolist()) for b, s in found]
+        common = sorted(set.intersection(*grids))[:4]
+        rows += [f"**{env_id}**", "", "| backend | seed | decisions / s over the run | "
+                 + " | ".join(f"success at {d:,}" for d in common) + " | decisions to 90% | minutes to 90% |",
+                 "|---|---:|---:|" + "---:|" * len(common) + "---:|---:|"]
+        for backend, seed in sorted(found, key=lambda bs: (bs[0] != learners[0][0], bs[0], bs[1])):
+            curve, summary = runs[(env_id, backend, seed)]
+            rate = summary["timesteps"] / (summary["wall_time_s"] + summary.get("demo_time_s", 0.0))
+            at = dict(zip(curve["steps"].astype(int).tolist(), curve["success"].tolist()))
+            hit = np.flatnonzero(curve["success"] >= 0.9)
+            to90 = (f"{int(curve['steps'][hit[0]]):,} | {curve['wall'][hit[0]] / 60:.1f}" if len(hit)
+                    else "never | never")
+            rows.append(f"| {backend} | {seed} | {rate:.1f} | " + " | ".join(f"{100 * at[d]:.0f}%" for d in common)
+                        + f" | {to90} |")
+        rows.append("")
+    return "\n".join(rows)
+
+
 def main():
     print("| policy, environment | episodes | success (95% CI) | mean return | decisions / episode | "
           "IK failures / episode | planning ms / decision | simulated s / episode |")
@@ -150,5 +196,7 @@ if __name__ == "__main__":
         print(sweep_table(*sys.argv[2:3]))
     elif sys.argv[1:2] == ["--study"]:
         print(study_table(*sys.argv[2:3]))
+    elif sys.argv[1:2] == ["--learner"]:
+        print(learner_table())
     else:
         main()
