@@ -112,14 +112,18 @@ def test_hyperparameters_and_overrides():
         parse_overrides(["learning_rate"])
 
 
-@pytest.mark.filterwarnings("ignore:The last trajectory in the replay buffer will be truncated")
-def test_train_sac_her_tiny_and_resume(tmp_path):
-    run = tmp_path / "run"
-    # HER on the sparse ViaPoint id (episodes of <= 10 steps, so learning can start early)
-    args = TrainArgs(env="Arm6RBallGraspViaPoint-v0", algo="sac", out=str(run), timesteps=40,
+def _tiny_her_args(run, algo: str) -> TrainArgs:
+    """HER on the sparse ViaPoint id (episodes of <= 10 steps, so learning can start early)."""
+    return TrainArgs(env="Arm6RBallGraspViaPoint-v0", algo=algo, out=str(run), timesteps=40,
                      hp=["learning_starts=12", "eval_freq=30", "eval_episodes=1", "buffer_size=1000",
                          "batch_size=16", "policy_kwargs={net_arch: [16]}"],
                      progress=False, checkpoint_freq=20)
+
+
+@pytest.mark.filterwarnings("ignore:The last trajectory in the replay buffer will be truncated")
+def test_train_sac_her_tiny_and_resume(tmp_path):
+    run = tmp_path / "run"
+    args = _tiny_her_args(run, "sac")
     train(args, argv=["arm6r", "train"])
     for name in ("config.yml", "args.yml", "command.txt", "model.zip", "best_model.zip", "progress.csv"):
         assert (run / name).exists(), name
@@ -151,10 +155,7 @@ def test_an_sbx_model_trains_with_her_resumes_and_loads_where_sb3_models_load(tm
     from arm6r_gym.agents.evaluate import load_policy
 
     run = tmp_path / "run"
-    args = TrainArgs(env="Arm6RBallGraspViaPoint-v0", algo="sbx_sac", out=str(run), timesteps=40,
-                     hp=["learning_starts=12", "eval_freq=30", "eval_episodes=1", "buffer_size=1000",
-                         "batch_size=16", "policy_kwargs={net_arch: [16]}"],
-                     progress=False, checkpoint_freq=20)
+    args = _tiny_her_args(run, "sbx_sac")
     train(args, argv=["arm6r", "train"])
     args.resume, args.timesteps, args.hp = True, 60, []
     train(args, argv=["arm6r", "train", "--resume"])
