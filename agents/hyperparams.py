@@ -33,6 +33,9 @@ TORCH_ALGOS = ("ppo", "sac", "td3", "tqc")
 #: function), behind the ``jax`` extra: the name here, the class in :mod:`sbx`
 JAX_ALGOS = {"sbx_sac": "SAC", "sbx_tqc": "TQC", "sbx_crossq": "CrossQ"}
 ALGOS = TORCH_ALGOS + tuple(JAX_ALGOS)
+#: The SBX algorithms take SAC's entries (``configs/train/sac.yml``: the same keywords), less the
+#: keys an algorithm has no use for (CrossQ has no target network, so no ``tau``).
+_SAC_ENTRIES_WITHOUT = {"sbx_sac": (), "sbx_tqc": (), "sbx_crossq": ("tau",)}
 #: Keys of a hyperparameter entry that the trainer reads; the others go to the algorithm.
 TRAINER_KEYS = {"n_timesteps", "n_envs", "vec_env", "her", "env_kwargs", "eval_freq",
                 "eval_episodes", "max_minutes", "env_id", "algo", "demos", "demos_dataset"}
@@ -85,7 +88,11 @@ def algo_class(algo: str):
 
 
 def load_hyperparams(algo: str, env_id: str, path: str | Path | None = None) -> dict:
-    """The YAML entry for ``env_id`` in ``configs/train/<algo>.yml`` (or ``path``)."""
+    """The YAML entry for ``env_id`` in ``configs/train/<algo>.yml`` (or ``path``); an SBX
+    algorithm's is SAC's, less the keys it does not take."""
+    if path is None and algo in _SAC_ENTRIES_WITHOUT:
+        entry = load_hyperparams("sac", env_id)
+        return {k: v for k, v in entry.items() if k not in _SAC_ENTRIES_WITHOUT[algo]}
     if path is None:
         path = Path(str(resources.files("arm6r_gym.configs") / "train" / f"{algo}.yml"))
     data = load_yaml(path, "hyperparameter file", allow_aliases=True)

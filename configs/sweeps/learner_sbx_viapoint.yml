@@ -1,5 +1,5 @@
 # The learner's speed: SBX's SAC (JAX) with 128x128 networks, everything else configs/train/
-# sbx_sac.yml's (= sac.yml's), on the two via-point baselines, seeds 1-3, 6 minutes per run
+# sac.yml's (SBX's SAC takes SAC's entries), on the two via-point baselines, seeds 1-3, 6 minutes per run
 # on one core. Beside results/sweeps/viapoint_demos300 (SB3's SAC, 256x256, the same entries):
 # docs/results.md#the-learners-speed.   scripts/learner_study.sh
 envs: [Arm6RBallGraspViaPointDense-v0, Arm6RBallGraspViaPoint-v0]
