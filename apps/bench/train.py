@@ -173,9 +173,7 @@ def measure_vector(env_id: str, kind: str, n_envs: int, steps: int, seed: int = 
 
         envs = build_vec_env(env_id, n_envs, "subproc", seed, {})
         envs.reset()
-
-        def step(a):
-            return envs.step(a)
+        step = envs.step
     try:
         shape = (n_envs,) + envs.action_space.shape[-1:]
         actions = rng.uniform(-1, 1, (steps,) + shape).astype(np.float32)
