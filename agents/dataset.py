@@ -286,9 +286,11 @@ def _publish(staging: Path, ds_id: str, root: Path, target: Path) -> None:
 
 def record_dataset(env_id: str, policy: str = "planner", episodes: int = 100, out: str | None = None,
                    noise: float = 0.0, seed: int = 0, force: bool = False, name: str | None = None,
-                   ref_episodes: int = 100, progress: bool = True, command: str | None = None) -> dict:
+                   ref_episodes: int = 100, progress: bool = True, command: str | None = None,
+                   env_kwargs: dict | None = None) -> dict:
     """Record ``episodes`` episodes of ``policy`` (``"planner"``, ``"random"`` or a model zip)
-    on ``env_id`` into the Minari dataset :func:`dataset_id` (``name`` or
+    on ``env_id`` (made with ``env_kwargs``, which the dataset's env spec keeps, so
+    ``recover_environment()`` makes the same env) into the Minari dataset :func:`dataset_id` (``name`` or
     :func:`default_variant`) under :func:`datasets_root` ``(out)``; returns a summary
     (``dataset_id``, ``path``, ``episodes``, ``steps``, ``success_rate``, ``mean_return``,
     ``ref_min_score``, ``ref_max_score``, ...). The reference scores are the mean returns of
@@ -324,13 +326,14 @@ def record_dataset(env_id: str, policy: str = "planner", episodes: int = 100, ou
         staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent))
         try:
             (staging / STAGING_MARKER).write_text(f"{os.getpid()}\n")
-            summary = _record_into(minari, staging, env_id, policy, episodes, noise, seed, ds_id, ref_episodes,
-                                   progress)
-            marker = {"made_by": "arm6r dataset", "dataset_id": ds_id, "env_id": env_id, "policy": policy,
+            summary = _record_into(minari, staging, env_id, dict(env_kwargs or {}), policy, episodes, noise, seed,
+                                   ds_id, ref_episodes, progress)
+            marker = {"made_by": "arm6r dataset", "dataset_id": ds_id, "env_id": env_id,
+                      "env_kwargs": dict(env_kwargs or {}), "policy": policy,
                       "noise": noise, "seed": seed, "episodes": episodes, "ref_episodes": ref_episodes,
                       "reference_seed": REFERENCE_SEED, "arm6r_gym_version": _version(),
                       "command": command or " ".join(sys.argv)}
-            (staging / ds_id / MARKER).write_text(json.dumps(marker, indent=2) + "\n")
+            (staging / ds_id / MARKER).write_text(json.dumps(marker, indent=2, default=str) + "\n")
             _publish(staging, ds_id, root, target)
         finally:
             shutil.rmtree(staging, ignore_errors=True)
@@ -343,8 +346,8 @@ def _version() -> str:
     return __version__
 
 
-def _record_into(minari, staging: Path, env_id: str, policy: str, episodes: int, noise: float, seed: int,
-                 ds_id: str, ref_episodes: int, progress: bool) -> dict:
+def _record_into(minari, staging: Path, env_id: str, env_kwargs: dict, policy: str, episodes: int, noise: float,
+                 seed: int, ds_id: str, ref_episodes: int, progress: bool) -> dict:
     import functools
     import warnings
 
@@ -358,11 +361,11 @@ def _record_into(minari, staging: Path, env_id: str, policy: str, episodes: int,
     done_episodes = 0
     with SignalStop(mode="raise") as stop, _minari_root(staging):
         try:
-            ref_env = make_env(env_id)
+            ref_env = make_env(env_id, **env_kwargs)
             schema = _probe_schema(ref_env)
             ref_min = _reference_score(ref_env, _Actor("random", ref_env, env_id, 0.0), ref_episodes)
             ref_max = _reference_score(ref_env, _Actor("planner", ref_env, env_id, 0.0), ref_episodes)
-            env = make_env(env_id)
+            env = make_env(env_id, **env_kwargs)
             collector = minari.DataCollector(env, step_data_callback=functools.partial(InfoView, schema),
                                              record_infos=True)
             actor = _Actor(policy, collector, env_id, noise)

@@ -1,57 +1,43 @@
 """Demonstrations for off-policy training, stored in a model's replay buffer before it learns,
-so that a sparse reward has successes in the buffer from the first update: whole episodes of
-the planner-only reference policy (:class:`~arm6r_gym.agents.planner.PlannerPolicy`) run in
-the training VecEnv (the ``demos: N`` hyperparameter, :func:`add_demonstrations`), or the
-episodes of a Minari dataset (``demos_dataset: PATH_OR_ID``, :func:`add_dataset_demonstrations`;
-recorded by ``arm6r dataset``, :mod:`~arm6r_gym.agents.dataset`)."""
+so that a sparse reward has successes in the buffer from the first update: the episodes of a
+Minari dataset (``demos_dataset: PATH_OR_ID``, :func:`add_dataset_demonstrations`; recorded
+by ``arm6r dataset``, :mod:`~arm6r_gym.agents.dataset`), or ``N`` whole episodes of the
+planner-only reference policy (``demos: N``, :func:`add_demonstrations`), which the same
+recorder records into a temporary dataset first: one recorder for the datasets and the demos."""
 
 from __future__ import annotations
 
-import copy
-
 import numpy as np
 
-__all__ = ["add_dataset_demonstrations", "add_demonstrations", "check_dataset_env"]
+__all__ = ["DEMO_REF_EPISODES", "add_dataset_demonstrations", "add_demonstrations", "check_dataset_env"]
+
+#: The reference scores a dataset stores (random actions, the planner) are of no use to the
+#: demos' temporary one: it measures them on one episode each, the fewest the recorder takes.
+DEMO_REF_EPISODES = 1
 
 
-def add_demonstrations(model, env, episodes: int) -> int:
-    """Run the planner policy for ``episodes`` whole episodes in the training VecEnv and store
-    its transitions in the model's replay buffer (HER relabels them like any others) through
-    the buffer's public ``add``, as SB3 stores the agent's own (the next observation of a
-    finished episode is its terminal one); they do not count as the agent's timesteps and
-    ``learn`` resets the env after them. Returns the number of transitions added."""
-    from arm6r_gym.agents.planner import PlannerPolicy
+def add_demonstrations(model, env, episodes: int, env_id: str, env_kwargs: dict | None = None, seed: int = 0,
+                       progress: bool = False) -> dict:
+    """Record ``episodes`` whole episodes of the planner on ``env_id`` (made with the training
+    env's ``env_kwargs``; episode k resets with ``seed + k``) with ``arm6r dataset``'s recorder
+    (:func:`~arm6r_gym.agents.dataset.record_dataset`) into a temporary Minari dataset, and
+    store them in the model's replay buffer as :func:`add_dataset_demonstrations` does (HER
+    relabels them like any others); they do not count as the agent's timesteps. The dataset
+    is removed afterwards. Needs Minari (the ``minari`` extra, which ``train`` includes on
+    Python 3.11 and later). Returns :func:`add_dataset_demonstrations`' counts."""
+    import tempfile
 
-    planner = PlannerPolicy(env)
-    obs = env.reset()
-    done_episodes, added = 0, 0
-    while done_episodes < episodes:
-        actions, _ = planner.predict(obs)
-        new_obs, rewards, dones, infos = env.step(actions)
-        # a VecEnv resets a finished env at once: the episode's true last observation is in its info
-        next_obs = copy.deepcopy(new_obs)
-        for i, done in enumerate(dones):
-            last = infos[i].get("terminal_observation") if done else None
-            if last is not None:
-                if isinstance(next_obs, dict):
-                    for key in next_obs:
-                        next_obs[key][i] = last[key]
-                else:
-                    next_obs[i] = last
-        model.replay_buffer.add(obs, next_obs, model.policy.scale_action(actions), rewards, dones, infos)
-        obs = new_obs
-        added += len(actions)
-        done_episodes += int(np.sum(dones))
-    # learn() resets the env: a demo episode another env of the vector had not finished is
-    # closed in the HER buffer as a truncation (a plain buffer stores each next_obs, so a
-    # partial episode there needs nothing)
-    if hasattr(model.replay_buffer, "truncate_last_trajectory"):
-        import warnings
+    from arm6r_gym.agents.dataset import import_minari, record_dataset
 
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            model.replay_buffer.truncate_last_trajectory()
-    return added
+    try:
+        import_minari(recording=True)
+    except ImportError as err:
+        raise ImportError(f"demos: {episodes} records the planner's episodes with Minari's recorder: {err}") from None
+    with tempfile.TemporaryDirectory(prefix="arm6r-demos-") as root:
+        summary = record_dataset(env_id, "planner", episodes, out=root, seed=seed, name="demos",
+                                 ref_episodes=DEMO_REF_EPISODES, progress=progress, env_kwargs=env_kwargs,
+                                 command=f"arm6r train (demos: {episodes})")
+        return add_dataset_demonstrations(model, env, summary["path"], env_id, env_kwargs)
 
 
 #: ``gym.make`` keywords that change neither the dynamics, nor the observations, nor the rewards.
@@ -97,7 +83,7 @@ def check_dataset_env(dataset, env_id: str, env_kwargs: dict | None = None, env=
 def add_dataset_demonstrations(model, env, source: str, env_id: str, env_kwargs: dict | None = None) -> dict:
     """Store every transition of the Minari dataset ``source`` (a folder or an id, see
     :func:`~arm6r_gym.agents.dataset.open_dataset`) in the model's replay buffer, through its
-    public ``add`` as :func:`add_demonstrations` does: observation, next observation, action
+    public ``add``, as SB3 stores the agent's own: observation, next observation, action
     (scaled as SB3 scales the agent's), reward, done (terminated or truncated, a truncation
     marked ``TimeLimit.truncated`` as SB3 marks a time limit) and the step's recorded info.
     The dataset must be ``env_id``'s with the training env's keywords

@@ -179,10 +179,12 @@ def _train(given: TrainArgs, argv: list[str], stop: SignalStop) -> Path:
             model = cls(env=env, seed=args.seed, verbose=0, device=args.device, **algo_kwargs(hp, env, args.algo))
             if hp.get("demos"):
                 t_demo = time.perf_counter()
-                n = add_demonstrations(model, env, int(hp["demos"]))
-                demo = {"demo_transitions": n, "demo_time_s": time.perf_counter() - t_demo}
-                print(f"arm6r train: {n} transitions of {hp['demos']} planner episodes in the replay "
-                      "buffer", file=sys.stderr)
+                added = add_demonstrations(model, env, int(hp["demos"]), args.env, env_kwargs, seed=args.seed,
+                                           progress=args.progress)
+                demo = {"demo_transitions": added["transitions"], "demo_time_s": time.perf_counter() - t_demo}
+                print(f"arm6r train: {added['transitions']} transitions of {hp['demos']} planner episodes in the "
+                      "replay buffer" + (f" ({added['left_out']} left out: the {n_envs} env slots run out together)"
+                                         if added["left_out"] else ""), file=sys.stderr)
             if hp.get("demos_dataset"):
                 from arm6r_gym.agents.demos import add_dataset_demonstrations
 

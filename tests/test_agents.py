@@ -236,12 +236,14 @@ def test_demonstrations_fill_the_her_buffer_with_the_planners_successes(n_envs):
                 replay_buffer_class=HerReplayBuffer,
                 replay_buffer_kwargs={"n_sampled_goal": 4, "goal_selection_strategy": "future"},
                 policy_kwargs={"net_arch": [16]})
-    added = add_demonstrations(model, env, episodes=3)
+    added = add_demonstrations(model, env, 4, "Arm6RBallGraspViaPoint-v0", seed=0)
     buf = model.replay_buffer
-    assert buf.size() * n_envs == added and model.num_timesteps == 0, "demos are not the agent's steps"
-    # the planner grasps in 3 decisions: every stored episode ends in success (reward 0, done)
+    # the planner grasps in 3 decisions: 4 episodes of 3 steps fill 1 or 2 env slots evenly
+    assert added == {"episodes": 4, "transitions": 12, "left_out": 0} and buf.size() * n_envs == 12
+    assert model.num_timesteps == 0, "demos are not the agent's steps"
+    # every stored episode ends in success (reward 0, done)
     stored = buf.rewards[: buf.size()]
-    assert (stored == 0).sum() >= 3 and set(np.unique(stored)) <= {-1.0, 0.0}
+    assert (stored == 0).sum() == 4 and set(np.unique(stored)) <= {-1.0, 0.0}
     # the sparse reward recomputed from the stored goals agrees with what the env gave
     recomputed = env.env_method("compute_reward", buf.next_observations["achieved_goal"][: buf.size(), 0],
                                 buf.observations["desired_goal"][: buf.size(), 0], None, indices=[0])[0]
