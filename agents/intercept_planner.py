@@ -25,7 +25,13 @@ import math
 
 import numpy as np
 
-from arm6r_gym.agents.planner import PRE_GRASP_HEIGHT, PlannerPolicy, _cylindrical_step
+from arm6r_gym.agents.planner import (
+    APPROACH_GAIN,
+    JOINT_REACH,
+    PRE_GRASP_HEIGHT,
+    PlannerPolicy,
+    _cylindrical_step,
+)
 from arm6r_gym.envs.actions import EEDelta, JointDelta, ViaPoint, ViaSequence
 from arm6r_gym.envs.observation import SLICES
 from arm6r_gym.envs.robot import top_down_pose
@@ -52,6 +58,8 @@ _DESCENT_TURN = 0.3
 _REACH_MARGIN = 0.03
 #: Below this speed (m/s) the ball counts as still.
 _STILL = 0.01
+#: Nearer than this (m) to the goal's foot the ball's heading is its velocity's.
+_ON_PATH = 0.01
 
 
 class MotionIgnoringPlanner(PlannerPolicy):
@@ -69,11 +77,29 @@ class InterceptPlanner(PlannerPolicy):
         self.close_lead = close_lead
 
     # ------------------------------------------------------------------ the path
-    def _heading(self, o: np.ndarray) -> tuple[np.ndarray, float]:
-        """The ball's unit heading on the floor (3,) and its speed (m/s)."""
+    def _heading(self, o: np.ndarray, goal: np.ndarray | None = None) -> tuple[np.ndarray, float]:
+        """The ball's unit heading on the floor (3,) and its speed along it (m/s). The task puts
+        the goal above a point of the ball's straight path: a ball still short of it (ahead
+        within 60° of the velocity, more than ``_ON_PATH`` away) heads for the goal's foot,
+        which a noisy velocity reading (``obs_velocity_noise``) does not turn; past it, or
+        without a goal, the velocity's own direction."""
         v = np.array([o[_VEL][0], o[_VEL][1], 0.0])
         speed = float(np.linalg.norm(v))
-        return (v / speed if speed > 1e-9 else np.zeros(3)), speed
+        if speed <= 1e-9:
+            return np.zeros(3), 0.0
+        heading = v / speed
+        if goal is not None:
+            to_goal = np.array([goal[0] - o[_BALL][0], goal[1] - o[_BALL][1], 0.0])
+            d = float(np.linalg.norm(to_goal))
+            if d > _ON_PATH and float(np.dot(to_goal, heading)) > 0.5 * d:
+                heading = to_goal / d
+                speed = max(float(np.dot(v, heading)), 0.0)
+        return heading, speed
+
+    def _velocity(self, o: np.ndarray, goal: np.ndarray) -> np.ndarray:
+        """The ball's velocity on the floor (3,), along :meth:`_heading`'s heading."""
+        heading, speed = self._heading(o, goal)
+        return heading * speed
 
     def _yaw(self, o: np.ndarray, catch: np.ndarray, heading: np.ndarray) -> tuple[float, float]:
         """The hand's yaw at the catch point that puts the closing axis across the path (x_H
@@ -102,14 +128,16 @@ class InterceptPlanner(PlannerPolicy):
 
     def _foot(self, o: np.ndarray, goal: np.ndarray) -> np.ndarray:
         """The catch point: the foot of the goal on the ball's path, on the floor."""
-        heading, _ = self._heading(o)
+        heading, _ = self._heading(o, goal)
         ball = o[_BALL]
         ahead = float(np.dot(goal[:2] - ball[:2], heading[:2]))
         return np.array([*(ball[:2] + ahead * heading[:2]), self.ball_radius])
 
     # ------------------------------------------------------------------ acting
     def _act(self, o: np.ndarray, goal: np.ndarray) -> np.ndarray:
-        heading, speed = self._heading(o)
+        heading, speed = self._heading(o, goal)
+        if self._phase(o) == "lift" and isinstance(self.mode, JointDelta):
+            return self._joint_step(o, goal, 0.0, True)      # held: up to the goal, the hand's yaw kept
         if speed < _STILL or self._phase(o) == "lift":
             return super()._act(o, goal)                     # held, or a ball at rest: the grasp's plan
         mode = self.mode
@@ -145,7 +173,7 @@ class InterceptPlanner(PlannerPolicy):
         hovering = (np.linalg.norm(hand[:2] - catch[:2]) < 0.015 and abs(hand[2] - pre[2]) < 0.02
                     and o[_OPENING] > 2 * self.ball_radius + 0.01)
         if hovering:
-            arrival = self.roll.arrival(ball, o[_VEL], catch)
+            arrival = self.roll.arrival(ball, self._velocity(o, goal), catch)
             down = arrival - self.close_lead - settle
             if down >= mode.DURATIONS.low or not mode.variable_duration:
                 if down > mode.DURATIONS.high:                 # early: wait over the path
@@ -160,7 +188,7 @@ class InterceptPlanner(PlannerPolicy):
         catch = self._foot(o, goal)
         yaw, _ = self._yaw(o, catch, heading)
         # the one decision comes at reset, where the ball has just been set off (it slides first)
-        arrival = self.roll.arrival(ball, o[_VEL], catch, placed=True)
+        arrival = self.roll.arrival(ball, self._velocity(o, goal), catch, placed=True)
         total = arrival - self.close_lead - _SETTLE
         k = mode.n_points
         lo, hi = mode.DURATIONS.low, mode.DURATIONS.high
@@ -194,11 +222,11 @@ class InterceptPlanner(PlannerPolicy):
         target = catch + np.array([0.0, 0.0, PRE_GRASP_HEIGHT])
         if over and (aligned or far or down):
             target = catch
-        arrival = self.roll.arrival(ball, o[_VEL], hand)
+        arrival = self.roll.arrival(ball, self._velocity(o, goal), hand)
         low = hand[2] < catch[2] + 0.01
         close = low and arrival <= self.close_lead + 0.5 * self._period()
         if isinstance(mode, EEDelta):
-            step = np.clip(_cylindrical_step(hand, target, mode.max_step) / mode.max_step, -1, 1)
+            step = np.clip(_cylindrical_step(hand, target, mode.max_step, APPROACH_GAIN) / mode.max_step, -1, 1)
             return np.array([*step, np.clip(turn / mode.max_yaw_step, -1, 1), 1.0 if close else -1.0],
                             dtype=np.float32)
         return self._joint_step(o, target, turn, close)
@@ -219,11 +247,15 @@ class InterceptPlanner(PlannerPolicy):
         mode: JointDelta = self.mode
         q, hand = o[:6], o[_HAND]
         yaw_now = math.atan2(o[_HAND_X][1], o[_HAND_X][0])
-        step = _cylindrical_step(hand, target, 0.02)
+        # half the way left, as EEDelta's loop: the catch point is a moving target met on time,
+        # where JointDelta's slower-settling 0.35 of the grasp costs the timing (95.4% of 500
+        # episodes instead of 98.7% of 150 in the fixed world)
+        step = _cylindrical_step(hand, target, JOINT_REACH, APPROACH_GAIN)
         dq = np.zeros(6)
         try:
             q_t = self.arm.ik_closest(top_down_pose(hand + step, yaw_now + float(np.clip(turn, -0.1, 0.1))), q)
-            dq = np.clip((q_t - q) / mode.max_step, -1, 1)
+            dq = (q_t - q) / mode.max_step
+            dq /= max(1.0, np.abs(dq).max())               # scaled as a whole: the direction kept
         except UnreachablePose:
             pass
         return np.array([*dq, 1.0 if close else -1.0], dtype=np.float32)

@@ -20,17 +20,22 @@ from arm6r_gym.envs.robot import top_down_pose
 from arm6r_gym.kinematics import UnreachablePose
 from arm6r_gym.robot import Arm6R
 
-__all__ = ["APPROACH_GAIN", "PRE_GRASP_HEIGHT", "TASK_PLANNERS", "PlannerPolicy", "reference_via_points"]
+__all__ = ["APPROACH_GAIN", "JOINT_APPROACH_GAIN", "JOINT_REACH", "PRE_GRASP_HEIGHT", "TASK_PLANNERS", "PlannerPolicy",
+           "reference_via_points"]
 
 PRE_GRASP_HEIGHT = 0.08      # m above the ball centre
 #: EEDelta's closed loop steps this fraction of the way left to the target, up to the mode's
 #: largest step. A step of the whole way (1) overshoots where the arm answers a period late
 #: (actuation latency, docs/howto/randomization.md): the loop x ← x + k·e(t − 1) rings at
-#: k = 1 and settles at k = 1/2, with or without the delay. (JointDelta keeps the whole way:
-#: it adds its step to the commanded joints while the planner reads the measured ones, and only
-#: a half step on the whole approach settles there, which leaves the place task's episodes
-#: short of time: docs/results.md#robustness-under-domain-randomization.)
+#: k = 1 and settles at k = 1/2, with or without the delay.
 APPROACH_GAIN = 0.5
+#: JointDelta's loop adds its step to the *commanded* joints while the planner reads the
+#: measured ones, so under one period of delay the error follows e ← e − k·e(t − 1), whose
+#: poles z² − z + k = 0 ring undamped at k = 1 and are real at k ≤ 1/4: it steps this fraction
+#: of the way left (|z| = 0.59), over a reach twice the grasp's 2 cm Cartesian step, so that
+#: far from the target the step is still the mode's whole joint step.
+JOINT_APPROACH_GAIN = 0.35
+JOINT_REACH = 0.04           # m
 _HAND, _BALL, _REL = SLICES["hand"], SLICES["ball"], SLICES["ball_from_hand"]
 _OPENING = SLICES["opening"].start
 
@@ -118,7 +123,11 @@ class PlannerPolicy:
             return "lift"                                  # the ball is between the closed fingers
         if np.linalg.norm(rel) < 0.006:
             return "close"
-        if np.linalg.norm(rel[:2]) < 0.01 and -rel[2] > 0.003 and opening > ball_d + 0.01:
+        xy = np.linalg.norm(rel[:2])
+        # a closed loop under delay swings a little as it goes down: once well below the
+        # pre-grasp it keeps descending within 2 cm of the ball instead of rising again
+        below = isinstance(self.mode, (EEDelta, JointDelta)) and -rel[2] < PRE_GRASP_HEIGHT - 0.01
+        if (xy < 0.01 or (below and xy < 0.02)) and -rel[2] > 0.003 and opening > ball_d + 0.01:
             return "descend"                               # over the ball, fingers open: go down
         return "approach"
 
@@ -175,13 +184,14 @@ class PlannerPolicy:
 
     def _joint_delta(self, o, target, close, mode: JointDelta) -> np.ndarray:
         q, hand = o[:6], o[_HAND]
-        step = _cylindrical_step(hand, target, 0.02)
+        step = _cylindrical_step(hand, target, JOINT_REACH, JOINT_APPROACH_GAIN)
         if self._phase(o) == "close":
             step[:] = 0.0
         dq = np.zeros(6)
         try:
             q_t = self.arm.ik_closest(top_down_pose(hand + step, 0.0), q)
-            dq = np.clip((q_t - q) / mode.max_step, -1, 1)
+            dq = (q_t - q) / mode.max_step
+            dq /= max(1.0, np.abs(dq).max())               # scaled as a whole: the direction kept
         except UnreachablePose:
             pass
         return np.array([*dq, 1.0 if close else -1.0], dtype=np.float32)
