@@ -211,6 +211,41 @@ def test_the_planner_reads_the_episodes_true_ball_radius():
     env.close()
 
 
+def _planner_successes(env_id: str, randomize, seeds) -> int:
+    """Episodes of ``seeds`` the reference planner ends in success on ``env_id``."""
+    from arm6r_gym.agents.planner import PlannerPolicy
+
+    env = gym.make(env_id, randomize=randomize)
+    planner = PlannerPolicy(env)
+    wins = 0
+    for seed in seeds:
+        obs, _ = env.reset(seed=seed)
+        done = False
+        while not done:
+            obs, _, terminated, truncated, info = env.step(planner.predict(obs)[0])
+            done = terminated or truncated
+        wins += bool(info["is_success"])
+    env.close()
+    return wins
+
+
+@pytest.mark.parametrize("env_id", ["Arm6RBallGraspEEDelta-v0", "Arm6RBallGraspJointDelta-v0",
+                                    "Arm6RBallPlaceJointDelta-v0"])
+def test_the_closed_loop_planners_settle_with_a_control_period_of_latency(env_id):
+    """With the motors a control period late, a loop that steps the whole way left to its target
+    rings (JointDelta, which adds its step to the commanded joints and reads the measured ones,
+    grasped 3 and placed 0 of these 10 episodes so); the planner's loops settle and succeed."""
+    assert _planner_successes(env_id, {"latency": 1}, range(200, 210)) >= 9
+
+
+@pytest.mark.parametrize("env_id", ["Arm6RBallInterceptViaPoint-v0", "Arm6RBallInterceptViaSequence-v0"])
+def test_the_intercept_planner_keeps_its_path_under_velocity_noise(env_id):
+    """The ball rolls straight through the goal's foot: the intercept planner heads there while
+    the ball is short of it, so noise on the observed velocity does not turn the catch (heading
+    along the noisy velocity, ViaPoint caught 5 and ViaSequence 7 of these 10 episodes)."""
+    assert _planner_successes(env_id, {"obs_velocity_noise": 0.01}, range(200, 210)) >= 9
+
+
 def test_eval_randomize_and_the_robustness_table_at_a_small_size(tmp_path):
     from arm6r_gym.apps import cli
     from arm6r_gym.apps.robustness import main as robustness
