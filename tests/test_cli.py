@@ -208,6 +208,20 @@ def test_bench_accuracy_table(capsys):
     assert "with the integral loop" in out
 
 
+def test_bench_tasks_compares_every_task_with_the_grasp_also_at_an_equal_workload():
+    from arm6r_gym.apps.bench.env import bench_tasks
+
+    rows = {r.name: r for r in bench_tasks(quick=True)}
+    for mode in ("EEDelta", "JointDelta"):
+        for task in ("Place", "OverWall", "Intercept"):
+            (name,) = [n for n in rows if n.startswith(f"Arm6RBall{task}{mode}-v0: wall time per simulated second, "
+                                                       "the same random actions")]
+            row = rows[name]
+            assert row.reference_name == f"Arm6RBallGrasp{mode}-v0, same run" and 0 < row.value < 1e3
+            assert 0 < row.reference < 1e3 and row.unit == "ms"
+    assert not [n for n in rows if "ViaPoint" in n and "random" in n], "random via-points move nothing"
+
+
 def test_bench_train_rows_stand_beside_the_baseline_of_the_same_run():
     from arm6r_gym.apps.bench.train import BASELINE, Lever, bench_train, measure_learner
 

@@ -175,14 +175,17 @@ def bench_tasks(quick: bool = False) -> list[Row]:
     """Every task's cost beside the ball grasp's in the same mode, the same run: env steps per
     second of each id under its reference policy, and the wall time per simulated second (the
     tasks' steps last different simulated times, so that is the fair per-step comparison), each
-    the fastest of three runs."""
+    the fastest of three runs. A reference policy's workload differs between tasks (the place
+    task's carries the ball in the fingers, a contact the solver works on, for longer), so the
+    low-level modes also run the same seeded random actions in both ids (1,000 steps): the
+    task's own cost at an equal workload."""
     from arm6r_gym.envs.registry import MAX_EPISODE_STEPS, TASKS
 
     n = {"ViaPoint": 20, "ViaSequence": 8, "EEDelta": 300, "JointDelta": 300}
 
-    def best(env_id: str, steps: int) -> dict:
+    def best(env_id: str, steps: int, use_policy: bool = True) -> dict:
         # the fastest of three runs: this machine's speed wanders, the fastest run is the env's
-        runs = [measure_env(env_id, steps, use_policy=True) for _ in range(1 if quick else 3)]
+        runs = [measure_env(env_id, steps, use_policy=use_policy) for _ in range(1 if quick else 3)]
         return min(runs, key=lambda r: r["wall"] / r["sim_time"])
 
     rows = []
@@ -204,6 +207,18 @@ def bench_tasks(quick: bool = False) -> list[Row]:
                 rows.append(Row(f"Arm6RBall{task}{mode}-v0: µs per physics step {part} stepSimulation",
                                 _per_physics_step(m, inside), "µs", f"Arm6RBallGrasp{mode}-v0, same run",
                                 _per_physics_step(grasp, inside)))
+        if mode.startswith("Via"):
+            continue                       # random via-points are mostly unreachable: nothing moves
+        steps = 250 if quick else 1000
+        grasp = best(f"Arm6RBallGrasp{mode}-v0", steps, use_policy=False)
+        grasp_ms = 1e3 * grasp["wall"] / grasp["sim_time"]
+        for task in TASKS:
+            if task == "Grasp":
+                continue
+            m = best(f"Arm6RBall{task}{mode}-v0", steps, use_policy=False)
+            rows.append(Row(f"Arm6RBall{task}{mode}-v0: wall time per simulated second, the same random actions "
+                            f"({steps} steps)", 1e3 * m["wall"] / m["sim_time"], "ms",
+                            f"Arm6RBallGrasp{mode}-v0, same run", grasp_ms, "at most 15% more (ratio ≥ 0.87)"))
     return rows
 
 
