@@ -268,15 +268,22 @@ def evaluate(env_id: str, policy: str = "planner", episodes: int = 100, seed: in
         raise ValueError(f"--env-kwargs render_mode {user_kwargs['render_mode']!r} contradicts --video "
                          "(which records 'rgb_array' frames): drop one of them")
     kwargs = {"timing_info": True, **user_kwargs, "interpolation": interpolation}
-    env = make_env(env_id, **kwargs)
-    pol = load_policy(policy, env, seed, env_id=env_id, allow_env_mismatch=allow_env_mismatch)
-    env.close()
     ran_with = {"seed": seed, "interpolation": interpolation, "env_kwargs": user_kwargs}
     if n_envs > 1:
+        env = make_env(env_id, **kwargs)
+        pol = load_policy(policy, env, seed, env_id=env_id, allow_env_mismatch=allow_env_mismatch)
+        sized = "ball_radius" in env.unwrapped.randomization
+        env.close()
+        if policy == "planner" and sized:
+            # the planner reads the episode's ball from its env's task, which a worker process keeps
+            raise ValueError("the planner reads each episode's ball radius from its env, which --n-envs above 1 "
+                             "runs in other processes: evaluate it with --n-envs 1 where ball_radius is randomized")
         return _evaluate_vec(env_id, pol, policy, episodes, seed, n_envs, kwargs, progress, ran_with)
     if video:
         kwargs = {"render_width": 320, "render_height": 240, **kwargs, "render_mode": "rgb_array"}
     env = make_env(env_id, **kwargs)
+    # built from the env that runs: the planner reads the present episode's ball from its task
+    pol = load_policy(policy, env, seed, env_id=env_id, allow_env_mismatch=allow_env_mismatch)
     from tqdm.auto import tqdm
 
     stats = _Stats()

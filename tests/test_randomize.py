@@ -211,6 +211,19 @@ def test_the_planner_reads_the_episodes_true_ball_radius():
     env.close()
 
 
+def test_eval_builds_the_planner_from_the_env_it_runs():
+    """`arm6r eval` gives the planner the env whose episodes it plays, so it reads their ball:
+    with a 1.5 cm ball the EEDelta planner built from another env (the nominal 2.5 cm ball in
+    its task) grasped 0 of these 10; and a planner cannot read the balls of worker processes."""
+    from arm6r_gym.agents.evaluate import evaluate
+
+    small = {"randomize": {"ball_radius": 0.015}}
+    assert evaluate("Arm6RBallGraspEEDelta-v0", episodes=10, seed=100000, progress=False,
+                    env_kwargs=small)["success_rate"] >= 0.9
+    with pytest.raises(ValueError, match="evaluate it with --n-envs 1 where ball_radius is randomized"):
+        evaluate("Arm6RBallGraspEEDelta-v0", episodes=2, n_envs=2, progress=False, env_kwargs=small)
+
+
 def _planner_successes(env_id: str, randomize, seeds) -> int:
     """Episodes of ``seeds`` the reference planner ends in success on ``env_id``."""
     from arm6r_gym.agents.planner import PlannerPolicy
