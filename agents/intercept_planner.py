@@ -136,9 +136,10 @@ class InterceptPlanner(PlannerPolicy):
     # ------------------------------------------------------------------ acting
     def _act(self, o: np.ndarray, goal: np.ndarray) -> np.ndarray:
         heading, speed = self._heading(o, goal)
-        if self._phase(o) == "lift" and isinstance(self.mode, JointDelta):
+        lift = self._phase(o) == "lift"
+        if lift and isinstance(self.mode, JointDelta):
             return self._joint_step(o, goal, 0.0, True)      # held: up to the goal, the hand's yaw kept
-        if speed < _STILL or self._phase(o) == "lift":
+        if speed < _STILL or lift:
             return super()._act(o, goal)                     # held, or a ball at rest: the grasp's plan
         mode = self.mode
         if isinstance(mode, ViaSequence):
