@@ -19,6 +19,7 @@ import argparse
 import json
 import multiprocessing
 import os
+import signal
 import sys
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from pathlib import Path
@@ -65,7 +66,8 @@ def _cell(job) -> dict:
     return {"condition": name, "factor": factor, "magnitude": magnitude, "randomize": spec, "policy": policy,
             "env_id": env_id, "episodes": r["episodes"], "success_rate": r["success_rate"],
             "success_ci95": r["success_ci95"], "mean_return": r["mean_return"],
-            "ik_failures_per_episode": r["ik_failures_per_episode"], "seed": SEED}
+            "ik_failures_per_episode": r["ik_failures_per_episode"], "seed": SEED,
+            **({"interrupted": r["interrupted"]} if "interrupted" in r else {})}
 
 
 def run(out: str | Path, episodes: int = 500, policies: list[str] | None = None, factors: list[str] | None = None,
@@ -94,16 +96,10 @@ def run(out: str | Path, episodes: int = 500, policies: list[str] | None = None,
             todo.append((path, (name, factor, magnitude, spec, p, episodes)))
     print(f"robustness: {len(todo)} cells to run, {len(done)} already done, {episodes} episodes each",
           file=sys.stderr, flush=True)
-    with _pool(jobs) as pool:
-        futures = {pool.submit(_cell, job): path for path, job in todo}
-        for i, (future, path) in enumerate(futures.items(), 1):
-            cell = future.result()
-            tmp = path.with_suffix(".tmp")
-            tmp.write_text(json.dumps(cell, indent=1) + "\n")
-            os.replace(tmp, path)                      # a killed run leaves whole cells only
-            done[path] = cell
-            print(f"robustness: [{i}/{len(todo)}] {cell['condition']:<34} {cell['policy']:<20} "
-                  f"{100 * cell['success_rate']:5.1f}%", file=sys.stderr, flush=True)
+    for i, ((path, _), cell) in enumerate(zip(todo, _cells(todo, _cell, jobs, cells_dir)), 1):
+        done[path] = cell
+        print(f"robustness: [{i}/{len(todo)}] {cell['condition']:<34} {cell['policy']:<20} "
+              f"{100 * cell['success_rate']:5.1f}%", file=sys.stderr, flush=True)
     order = {(c[0], p): i for i, (c, p) in enumerate((c, p) for c in conditions(factors) for p in policies)}
     cells = sorted(done.values(), key=lambda c: order.get((c["condition"], c["policy"]), len(order)))
     cells = [c for c in cells if (c["condition"], c["policy"]) in order]
@@ -114,13 +110,59 @@ def run(out: str | Path, episodes: int = 500, policies: list[str] | None = None,
     return cells
 
 
+_SIGNALS = {"SIGINT": signal.SIGINT, "SIGTERM": signal.SIGTERM}
+
+
+def _cells(todo: list, fn, jobs: int, cells_dir: Path):
+    """Run ``fn`` on every job of ``todo`` ((path, job) pairs), writing each finished cell
+    whole to its path (a killed run leaves whole cells only) and yielding it. SIGINT or SIGTERM
+    stops the run after the cell in progress, which is kept only if its evaluation was not cut
+    short: :class:`~arm6r_gym.agents.evaluate.Interrupted` says how many were kept."""
+    from arm6r_gym.agents.evaluate import Interrupted, SignalStop
+
+    kept = 0
+    with _pool(jobs) as pool, SignalStop() as stop:
+        futures = [(path, pool.submit(fn, job)) for path, job in todo]
+        for path, future in futures:
+            cell = None if stop.signum else future.result()
+            cut = cell is None or "interrupted" in cell
+            if not cut:
+                tmp = path.with_suffix(".tmp")
+                tmp.write_text(json.dumps(cell, indent=1) + "\n")
+                os.replace(tmp, path)
+                kept += 1
+            signum = stop.signum or _SIGNALS.get(cell.get("interrupted"))
+            if signum:
+                pool.shutdown(wait=False, cancel_futures=True)
+                raise Interrupted(signum, f"interrupted by {signal.Signals(signum).name}: {kept} cells of this "
+                                          f"run kept in {cells_dir}; the same command goes on from there")
+            yield cell
+
+
 class _Inline(Executor):
-    """One job at a time in this process (``--jobs 1``): no child to fork."""
+    """One job at a time in this process (``--jobs 1``): no child to fork. A job runs when its
+    result is asked for, so each cell is written as soon as it is done."""
 
     def submit(self, fn, /, *args, **kwargs) -> Future:
-        future: Future = Future()
-        future.set_result(fn(*args, **kwargs))
-        return future
+        return _Deferred(fn, args, kwargs)
+
+
+class _Deferred(Future):
+    """A future whose call runs, here, at the first :meth:`result`."""
+
+    def __init__(self, fn, args, kwargs):
+        super().__init__()
+        self._call = (fn, args, kwargs)
+
+    def result(self, timeout=None):
+        if self._call is not None:
+            fn, args, kwargs = self._call
+            self._call = None
+            try:
+                self.set_result(fn(*args, **kwargs))
+            except BaseException as err:
+                self.set_exception(err)
+        return super().result(timeout)
 
 
 def _pool(jobs: int) -> Executor:
@@ -150,14 +192,9 @@ def planner_on_every_task(out: str | Path, preset: str = "mild", episodes: int =
             else:
                 todo.append((path, (task, mode, preset, episodes)))
     print(f"robustness: the planner under {preset!r}: {len(todo)} ids to run", file=sys.stderr, flush=True)
-    with _pool(jobs) as pool:
-        for path, future in [(path, pool.submit(_planner_cell, job)) for path, job in todo]:
-            cell = future.result()
-            tmp = path.with_suffix(".tmp")
-            tmp.write_text(json.dumps(cell, indent=1) + "\n")
-            os.replace(tmp, path)
-            results[(cell["task"], cell["mode"])] = cell
-            print(f"robustness: {cell['env_id']:<36} {100 * cell['success_rate']:5.1f}%", file=sys.stderr, flush=True)
+    for cell in _cells(todo, _planner_cell, jobs, cells_dir):
+        results[(cell["task"], cell["mode"])] = cell
+        print(f"robustness: {cell['env_id']:<36} {100 * cell['success_rate']:5.1f}%", file=sys.stderr, flush=True)
     lines = [f"The reference planner under the {preset!r} preset: success on {episodes} unseen episodes "
              f"(seeds {SEED}-{SEED + episodes - 1}), 95% Wilson intervals.", "",
              "| task | " + " | ".join(MODES) + " |", "|---|" + "---|" * len(MODES)]
@@ -179,7 +216,8 @@ def _planner_cell(job) -> dict:
     r = evaluate(env_id, policy="planner", episodes=episodes, seed=SEED, progress=False,
                  env_kwargs={"randomize": preset})
     return {"task": task, "mode": mode, "env_id": env_id, "preset": preset, "episodes": r["episodes"],
-            "success_rate": r["success_rate"], "success_ci95": r["success_ci95"], "seed": SEED}
+            "success_rate": r["success_rate"], "success_ci95": r["success_ci95"], "seed": SEED,
+            **({"interrupted": r["interrupted"]} if "interrupted" in r else {})}
 
 
 def table(cells: list[dict], policies: list[str]) -> str:
@@ -264,11 +302,18 @@ def main(argv: list[str] | None = None) -> int:
         if args.planner_everywhere not in PRESETS:
             print(f"robustness: --planner-everywhere must be one of {list(PRESETS)}", file=sys.stderr)
             return 2
-        print(planner_on_every_task(args.out, args.planner_everywhere, args.episodes, args.jobs, args.force), end="")
-        return 0
+    from arm6r_gym.agents.evaluate import Interrupted
+
     try:
+        if args.planner_everywhere is not None:
+            print(planner_on_every_task(args.out, args.planner_everywhere, args.episodes, args.jobs, args.force),
+                  end="")
+            return 0
         cells = run(args.out, args.episodes, _split(args.policies), _split(args.factors), args.jobs, args.force,
                     args.figure)
+    except Interrupted as stopped:
+        print(f"robustness: {stopped}", file=sys.stderr)
+        return stopped.exit_code
     except ValueError as err:
         print(f"robustness: {err}", file=sys.stderr)
         return 2

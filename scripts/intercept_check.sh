@@ -9,4 +9,4 @@ set -euo pipefail
 episodes=${1:-500}
 OMP_NUM_THREADS=1 python scripts/intercept_check.py --episodes "$episodes" --seed 100000 --out results/intercept
 arm6r eval --env Arm6RBallInterceptViaPoint-v0 --policy planner --episodes 1 --seed 3 --no-progress \
-  --video docs/ball_intercept.gif > /dev/null
+  --video docs/ball_intercept.gif --force > /dev/null

@@ -259,6 +259,34 @@ def test_the_intercept_planner_keeps_its_path_under_velocity_noise(env_id):
     assert _planner_successes(env_id, {"obs_velocity_noise": 0.01}, range(200, 210)) >= 9
 
 
+def test_a_signal_stops_the_robustness_run_keeping_every_finished_cell_and_the_same_command_goes_on(tmp_path):
+    """SIGINT after the first cell is on disk: the run stops with 130 and names what it kept,
+    the cells on disk are whole and finished, no table is written; the same command then runs
+    only the cells left. (One job at a time used to run every cell before writing any, and a
+    signal cut one cell short and went on with the next.)"""
+    import signal
+    import time
+
+    out = tmp_path / "rob"
+    cmd = [sys.executable, "-m", "arm6r_gym.apps.robustness", "--out", str(out), "--episodes", "10",
+           "--factors", "latency", "--policies", "planner"]
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 600
+    while not list(out.glob("cells/*.json")) and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.02)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=600)
+    assert proc.returncode == 130, err
+    kept = sorted(out.glob("cells/*.json"))
+    assert 1 <= len(kept) < 5 and f"{len(kept)} cells of this run kept" in err
+    assert all(json.loads(p.read_text())["episodes"] == 10 for p in kept)
+    assert not list(out.glob("cells/*.tmp")) and not (out / "robustness.json").exists()
+    again = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert again.returncode == 0, again.stderr
+    assert f"{5 - len(kept)} cells to run, {len(kept)} already done" in again.stderr
+    assert len(json.loads((out / "robustness.json").read_text())["cells"]) == 5
+
+
 def test_eval_randomize_and_the_robustness_table_at_a_small_size(tmp_path):
     from arm6r_gym.apps import cli
     from arm6r_gym.apps.robustness import main as robustness
