@@ -38,7 +38,7 @@ from arm6r_gym.envs.robot import top_down_pose
 from arm6r_gym.envs.tasks.intercept import ROLL, RollModel
 from arm6r_gym.kinematics import UnreachablePose
 
-__all__ = ["APPROACH_TIME", "CLOSE_LEAD", "InterceptPlanner", "MotionIgnoringPlanner"]
+__all__ = ["APPROACH_TIME", "CATCH_RISE", "CLOSE_LEAD", "InterceptPlanner", "MotionIgnoringPlanner"]
 
 _HAND, _BALL, _VEL, _REL = SLICES["hand"], SLICES["ball"], SLICES["ball_velocity"], SLICES["ball_from_hand"]
 _HAND_X = SLICES["hand_x"]
@@ -60,6 +60,11 @@ _REACH_MARGIN = 0.03
 _STILL = 0.01
 #: Nearer than this (m) to the goal's foot the ball's heading is its velocity's.
 _ON_PATH = 0.01
+#: How far above the ball's centre (m) the closed loops hold H while the ball rolls in. The palm
+#: clears the top of a ball caught at its centre by 2 mm; under actuation latency the loop's
+#: hand, which has come down fast, stands some millimetres low (the integral loop has wound
+#: against the late commands) and its palm would stop the ball short of the pads.
+CATCH_RISE = 0.006
 
 
 class MotionIgnoringPlanner(PlannerPolicy):
@@ -210,7 +215,7 @@ class InterceptPlanner(PlannerPolicy):
         the ball is the closing time away from the pads, hold the hand on the catch point."""
         mode = self.mode
         ball, hand = o[_BALL], o[_HAND]
-        catch = self._foot(o, goal)
+        catch = self._foot(o, goal) + np.array([0.0, 0.0, CATCH_RISE if isinstance(mode, EEDelta) else 0.0])
         _, turn = self._yaw(o, catch, heading)
         # down across the path once over the catch point: with the hand turned up to
         # _DESCENT_TURN off the path's normal the fingers clear the ball, and a ball farther

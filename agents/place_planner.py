@@ -64,11 +64,10 @@ class PlacePlanner(PlannerPolicy):
     def place_phase(self, o: np.ndarray, goal: np.ndarray) -> str:
         """approach, descend, close (the grasp's), lift, carry, lower, release or retreat."""
         r = self.ball_radius
-        ball, rel, hand = o[_BALL], o[_REL], o[_HAND]
+        ball, hand = o[_BALL], o[_HAND]
         floor = goal[2] <= r + FLOOR_BAND
         over = np.linalg.norm(ball[:2] - goal[:2])
-        held = o[_OPENING] < 2 * r + 0.008 and np.linalg.norm(rel) < 0.02
-        if held:
+        if self.holding(o):
             if floor and over < OVER_GOAL:
                 low = ball[2] <= r + RELEASE_CLEARANCE + 0.004 or hand[2] <= r + 0.002
                 return "release" if low else "lower"

@@ -20,8 +20,8 @@ from arm6r_gym.envs.robot import top_down_pose
 from arm6r_gym.kinematics import UnreachablePose
 from arm6r_gym.robot import Arm6R
 
-__all__ = ["APPROACH_GAIN", "JOINT_APPROACH_GAIN", "JOINT_REACH", "PRE_GRASP_HEIGHT", "TASK_PLANNERS", "PlannerPolicy",
-           "reference_via_points"]
+__all__ = ["APPROACH_GAIN", "HELD_RADIUS", "HELD_SLACK", "JOINT_APPROACH_GAIN", "JOINT_REACH",
+           "PRE_GRASP_HEIGHT", "TASK_PLANNERS", "PlannerPolicy", "reference_via_points"]
 
 PRE_GRASP_HEIGHT = 0.08      # m above the ball centre
 #: EEDelta's closed loop steps this fraction of the way left to the target, up to the mode's
@@ -36,6 +36,13 @@ APPROACH_GAIN = 0.5
 #: far from the target the step is still the mode's whole joint step.
 JOINT_APPROACH_GAIN = 0.35
 JOINT_REACH = 0.04           # m
+#: The ball is held when the fingers have closed on it (their opening under its diameter plus
+#: HELD_SLACK) with its centre within HELD_RADIUS of H. A ball caught off the pads' centre
+#: (under latency or noise, up to the pads' half width along them) sits up to 2.4 cm from H,
+#: pinched by fingers up to 9 mm closer than its diameter; no ball within 3 cm of H can be
+#: outside the fingers (a pad's half width or a finger's thickness plus the radius is 3.5 cm).
+HELD_SLACK = 0.008           # m
+HELD_RADIUS = 0.03           # m
 _HAND, _BALL, _REL = SLICES["hand"], SLICES["ball"], SLICES["ball_from_hand"]
 _OPENING = SLICES["opening"].start
 
@@ -115,11 +122,15 @@ class PlannerPolicy:
         return np.stack([self._act(o, g) for o, g in zip(obs, goal)]), state
 
     # ------------------------------------------------------------------ phases
+    def holding(self, o: np.ndarray) -> bool:
+        """Whether the observation shows the ball between the closed fingers (see :data:`HELD_RADIUS`)."""
+        return bool(o[_OPENING] < 2 * self.ball_radius + HELD_SLACK and np.linalg.norm(o[_REL]) < HELD_RADIUS)
+
     def _phase(self, o: np.ndarray) -> str:
         rel = o[_REL]
         opening = o[_OPENING]
         ball_d = 2 * self.ball_radius
-        if opening < ball_d + 0.008 and np.linalg.norm(rel) < 0.02:
+        if self.holding(o):
             return "lift"                                  # the ball is between the closed fingers
         if np.linalg.norm(rel) < 0.006:
             return "close"

@@ -259,6 +259,17 @@ def test_the_intercept_planner_keeps_its_path_under_velocity_noise(env_id):
     assert _planner_successes(env_id, {"obs_velocity_noise": 0.01}, range(200, 210)) >= 9
 
 
+def test_the_intercept_closed_loop_catches_under_latency_and_position_noise():
+    """A control period late, EEDelta's hand comes down fast and stands a few millimetres low
+    (its integral loop winds against the late commands): its palm stopped the ball short of the
+    pads, and a ball caught off the pads' centre, 2 cm from H under 2 mm of position noise, read
+    as not held, so the fingers let it go. The planner holds H ``CATCH_RISE`` above the ball's
+    centre and takes a ball within ``HELD_RADIUS`` of H between closed fingers as held (with
+    2 cm and no rise it caught 15 of these 20 episodes)."""
+    assert _planner_successes("Arm6RBallInterceptEEDelta-v0", {"latency": 1, "obs_position_noise": 0.002},
+                              range(200, 220)) >= 18
+
+
 def test_a_signal_stops_the_robustness_run_keeping_every_finished_cell_and_the_same_command_goes_on(tmp_path):
     """SIGINT after the first cell is on disk: the run stops with 130 and names what it kept,
     the cells on disk are whole and finished, no table is written; the same command then runs
