@@ -38,7 +38,7 @@ from arm6r_gym.envs.robot import top_down_pose
 from arm6r_gym.envs.tasks.intercept import ROLL, RollModel
 from arm6r_gym.kinematics import UnreachablePose
 
-__all__ = ["APPROACH_TIME", "CATCH_RISE", "CLOSE_LEAD", "InterceptPlanner", "MotionIgnoringPlanner"]
+__all__ = ["APPROACH_TIME", "CATCH_RISE", "CLOSE_LEAD", "SEQUENCE_EARLY", "InterceptPlanner", "MotionIgnoringPlanner"]
 
 _HAND, _BALL, _VEL, _REL = SLICES["hand"], SLICES["ball"], SLICES["ball_velocity"], SLICES["ball_from_hand"]
 _HAND_X = SLICES["hand_x"]
@@ -46,6 +46,14 @@ _OPENING = SLICES["opening"].start
 #: How long before the ball is between the pads the fingers are told to close (s): the time
 #: they take to close from fully open onto the ball.
 CLOSE_LEAD = 0.07
+#: How much earlier (s) the one-shot ViaSequence plan closes the fingers than the roll model's
+#: arrival says. Its decision comes at reset, some 2 s before the catch, so a rolling friction
+#: other than the model's moves the ball's arrival by tens of milliseconds, and the catch is
+#: lopsided: a late ball rolls into the closing fingers (caught up to ~150 ms late), an early
+#: one has gone through the pads before they close (~65 ms early). Closing this much earlier
+#: tolerates the same relative error of the rolling friction either way (x0.5 and x1.5 equally
+#: often caught; scripts/intercept_friction.py has the window).
+SEQUENCE_EARLY = 0.035
 #: The ViaPoint move from wherever the hand is to the pre-grasp over the catch point (s).
 APPROACH_TIME = 0.8
 #: ViaPoint's hold after a motion, before the gripper acts (s): ViaPoint's default ``settle``.
@@ -195,7 +203,7 @@ class InterceptPlanner(PlannerPolicy):
         yaw, _ = self._yaw(o, catch, heading)
         # the one decision comes at reset, where the ball has just been set off (it slides first)
         arrival = self.roll.arrival(ball, self._velocity(o, goal), catch, placed=True)
-        total = arrival - self.close_lead - _SETTLE
+        total = arrival - self.close_lead - SEQUENCE_EARLY - _SETTLE
         k = mode.n_points
         lo, hi = mode.DURATIONS.low, mode.DURATIONS.high
         pre = catch + np.array([0.0, 0.0, PRE_GRASP_HEIGHT])

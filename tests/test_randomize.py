@@ -270,6 +270,18 @@ def test_the_intercept_closed_loop_catches_under_latency_and_position_noise():
                               range(200, 220)) >= 18
 
 
+def test_the_one_shot_intercept_catches_balls_rolling_with_half_or_one_and_a_half_the_model_friction():
+    """ViaSequence decides at reset, some 2 s before the catch: a ball with half the model's
+    rolling friction comes ~90 ms early, one with 1.5x ~110 ms late. A late ball rolls into the
+    closing fingers, an early one has gone through the pads, so the plan closes
+    ``SEQUENCE_EARLY`` before the model's arrival: both ends of the mild range are caught
+    (closing on the model's arrival caught 4 and 20 of these 20)."""
+    env_id, seeds = "Arm6RBallInterceptViaSequence-v0", range(400, 420)
+    slippery = _planner_successes(env_id, {"ball_rolling_friction_scale": 0.5}, seeds)
+    sticky = _planner_successes(env_id, {"ball_rolling_friction_scale": 1.5}, seeds)
+    assert slippery >= 13 and sticky >= 13, (slippery, sticky)
+
+
 def test_a_signal_stops_the_robustness_run_keeping_every_finished_cell_and_the_same_command_goes_on(tmp_path):
     """SIGINT after the first cell is on disk: the run stops with 130 and names what it kept,
     the cells on disk are whole and finished, no table is written; the same command then runs
