@@ -3,7 +3,9 @@ survives kills, full disks and resumes (see :mod:`arm6r_gym.agents.run_folder`).
 
 * :class:`AtomicCheckpoint`: model and replay buffer every N steps, each written to a
   temporary name and renamed; the buffer first, so a checkpoint's model never exists
-  without its buffer; older buffers pruned (they are the bulk of a run folder).
+  without its buffer; older buffers pruned (they are the bulk of a run folder). Beside each
+  model, the wall time the run had taken to get there (:func:`checkpoint_wall_time`): a
+  resume gets the budget that checkpoint left, however the call after it ended.
 * :class:`ResumableEval`: SB3's ``EvalCallback`` that appends to an existing
   ``evaluations.npz``, keeps the best score found before a resume (``best_mean_reward`` in
   the file, so a resume that drops later evaluations keeps the bar of ``best_model.zip``),
@@ -13,12 +15,13 @@ survives kills, full disks and resumes (see :mod:`arm6r_gym.agents.run_folder`).
   past the checkpoint's step (TensorBoard's ``purge_step``).
 * :class:`StopOnSignal`: end ``learn`` at the next step once SIGINT or SIGTERM came.
 * :class:`StderrTable`: SB3's console table, on stderr, at most once every N steps.
-* :class:`WallClockLimit`: stop after a wall-time budget.
+* :class:`RunClock`, :class:`WallClockLimit`: the run's wall time, and a stop at its budget.
 * :class:`StderrProgress`: a progress bar on stderr.
 """
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import sys
@@ -29,11 +32,11 @@ import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
 from stable_baselines3.common.logger import CSVOutputFormat, HumanOutputFormat, KVWriter, TensorBoardOutputFormat
 
-from arm6r_gym.files import atomic_path
+from arm6r_gym.files import atomic_path, atomic_write_text
 
-__all__ = ["AppendingCSV", "AtomicCheckpoint", "ResumableEval", "ResumingTensorBoard", "StderrProgress",
-           "StderrTable", "StopOnSignal", "WallClockLimit", "buffer_path", "checkpoint_steps", "list_checkpoints",
-           "save_checkpoint"]
+__all__ = ["AppendingCSV", "AtomicCheckpoint", "ResumableEval", "ResumingTensorBoard", "RunClock", "StderrProgress",
+           "StderrTable", "StopOnSignal", "WallClockLimit", "buffer_path", "checkpoint_steps", "checkpoint_wall_time",
+           "clock_path", "list_checkpoints", "save_checkpoint"]
 
 _CHECKPOINT = re.compile(r"model_(\d+)_steps\.zip")
 
@@ -53,16 +56,33 @@ def buffer_path(checkpoint: Path) -> Path:
     return checkpoint.with_name(f"model_replay_buffer_{checkpoint_steps(checkpoint)}_steps.pkl")
 
 
-def save_checkpoint(model, folder: str | Path, keep_buffers: int = 2) -> Path:
+def clock_path(checkpoint: Path) -> Path:
+    return checkpoint.with_suffix(".json")
+
+
+def checkpoint_wall_time(checkpoint: Path) -> float | None:
+    """The run's wall time (s) when ``checkpoint`` was saved: its demonstrations and every
+    call's learning up to that step; None for a checkpoint saved without it."""
+    try:
+        return float(json.loads(clock_path(checkpoint).read_text())["wall_time_s"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+
+
+def save_checkpoint(model, folder: str | Path, keep_buffers: int = 2, wall_time_s: float | None = None) -> Path:
     """``FOLDER/model_<model.num_timesteps>_steps.zip`` and its replay buffer, each atomic,
-    the buffer first (a checkpoint's model never exists without its buffer); the buffers of
-    all but the newest ``keep_buffers`` checkpoints are removed."""
+    the buffer first (a checkpoint's model never exists without its buffer), and before the
+    model ``wall_time_s``, the run's wall time so far, in ``model_<steps>_steps.json``; the
+    buffers of all but the newest ``keep_buffers`` checkpoints are removed."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / f"model_{model.num_timesteps}_steps.zip"
     if getattr(model, "replay_buffer", None) is not None:
         with atomic_path(buffer_path(path), suffix=".pkl") as tmp:
             model.save_replay_buffer(tmp)
+    if wall_time_s is not None:
+        atomic_write_text(clock_path(path), json.dumps({"timesteps": int(model.num_timesteps),
+                                                        "wall_time_s": float(wall_time_s)}) + "\n")
     with atomic_path(path, suffix=".zip") as tmp:
         model.save(tmp)
     for old in list_checkpoints(folder)[:-keep_buffers]:
@@ -71,12 +91,13 @@ def save_checkpoint(model, folder: str | Path, keep_buffers: int = 2) -> Path:
 
 
 class AtomicCheckpoint(BaseCallback):
-    """Save ``model_<steps>_steps.zip`` (and its replay buffer) every ``save_freq`` calls;
-    keep the buffers of the newest ``keep_buffers`` checkpoints."""
+    """Save ``model_<steps>_steps.zip`` (and its replay buffer, and the ``clock``'s time)
+    every ``save_freq`` calls; keep the buffers of the newest ``keep_buffers`` checkpoints."""
 
-    def __init__(self, save_freq: int, folder: str | Path, keep_buffers: int = 2):
+    def __init__(self, save_freq: int, folder: str | Path, keep_buffers: int = 2, clock: RunClock | None = None):
         super().__init__()
         self.save_freq, self.folder, self.keep_buffers = save_freq, Path(folder), keep_buffers
+        self.clock = clock
 
     def _on_step(self) -> bool:
         if self.n_calls % self.save_freq == 0:
@@ -84,7 +105,8 @@ class AtomicCheckpoint(BaseCallback):
         return True
 
     def save(self) -> Path:
-        return save_checkpoint(self.model, self.folder, self.keep_buffers)
+        return save_checkpoint(self.model, self.folder, self.keep_buffers,
+                               None if self.clock is None else self.clock.seconds())
 
 
 class StopOnSignal(BaseCallback):
@@ -164,20 +186,32 @@ class _SaveBest(BaseCallback):
         return True
 
 
-class WallClockLimit(BaseCallback):
-    """Stop training after ``minutes`` of wall time from the start of ``learn``, less
-    ``spent_s`` seconds already used by the run before it (its demonstrations)."""
+class RunClock:
+    """A run's wall time (s): ``spent_s``, what the run had used before this call (its
+    demonstrations, or what the checkpoint it resumes from had taken to reach), plus this
+    call's time since :meth:`start`."""
 
-    def __init__(self, minutes: float, spent_s: float = 0.0):
+    def __init__(self, spent_s: float = 0.0):
+        self.spent_s = float(spent_s)
+        self.t0: float | None = None
+
+    def start(self) -> None:
+        self.t0 = time.perf_counter()
+
+    def seconds(self) -> float:
+        return self.spent_s + (0.0 if self.t0 is None else time.perf_counter() - self.t0)
+
+
+class WallClockLimit(BaseCallback):
+    """Stop training once the run's ``clock`` reads ``minutes``."""
+
+    def __init__(self, minutes: float, clock: RunClock):
         super().__init__()
         self.minutes = minutes
-        self.spent_s = spent_s
-
-    def _on_training_start(self):
-        self.t0 = time.perf_counter() - self.spent_s
+        self.clock = clock
 
     def _on_step(self) -> bool:
-        return (time.perf_counter() - self.t0) < 60.0 * self.minutes
+        return self.clock.seconds() < 60.0 * self.minutes
 
 
 class AppendingCSV(CSVOutputFormat):

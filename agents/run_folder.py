@@ -7,8 +7,8 @@ Layout::
     RUN/command.txt     the exact command lines, one per call
     RUN/progress.csv    SB3's CSV log, continued across resumes (TensorBoard events in RUN/tb/)
     RUN/eval/           evaluations.npz, with success rates, continued across resumes
-    RUN/checkpoints/    periodic model and replay buffer checkpoints (and one at the end or
-                        at an interruption)
+    RUN/checkpoints/    periodic model and replay buffer checkpoints, each with the run's wall
+                        time when it was saved (and one at the end or at an interruption)
     RUN/best_model.zip  best mean evaluation reward, across resumes
     RUN/model.zip       the final (or interrupted) model; RUN/summary.json what the run did
 
@@ -44,8 +44,8 @@ if TYPE_CHECKING:
     from arm6r_gym.agents.train import TrainArgs
 
 __all__ = ["ARG_DEFAULTS", "RESUME_MAY_CHANGE", "check_run_dir", "has_checkpoint", "load_checkpoint",
-           "prepare_run_dir", "record_call", "recorded_wall_time", "resolve_call", "resume_command", "run_folder",
-           "save_model", "truncate_logs", "write_summary"]
+           "prepare_run_dir", "record_call", "recorded_wall_time", "resolve_call", "resume_command",
+           "resumed_wall_time", "run_folder", "save_model", "truncate_logs", "write_summary"]
 
 #: The arguments that default to None in :class:`~arm6r_gym.agents.train.TrainArgs` ("not
 #: given"): a new run takes these values, a resume the run's recorded ones.
@@ -253,6 +253,16 @@ def record_call(run: Path, args: TrainArgs, hp: dict, argv: list[str]) -> None:
     atomic_write_text(run / "command.txt", command)
 
 
+def resumed_wall_time(run: Path, checkpoint: Path) -> float:
+    """The run's wall time up to ``checkpoint``, whatever ended the call after it (a kill, a
+    sweep's stop): what the checkpoint recorded; for one saved without it, what the finished
+    calls recorded in summary.json."""
+    from arm6r_gym.agents.callbacks import checkpoint_wall_time
+
+    spent = checkpoint_wall_time(checkpoint)
+    return recorded_wall_time(run) if spent is None else spent
+
+
 def recorded_wall_time(run: Path) -> float:
     """Wall seconds the run's finished calls recorded in summary.json (0 if none)."""
     try:
@@ -267,19 +277,19 @@ def save_model(run: Path, model) -> None:
         model.save(tmp)
 
 
-def write_summary(run: Path, args: TrainArgs, timesteps: int, learn_seconds: float, demo: dict,
+def write_summary(run: Path, args: TrainArgs, timesteps: int, wall_time_s: float, demo: dict,
                   interrupted: str | None = None) -> None:
-    """RUN/summary.json: the run's timesteps, its wall time summed over every call that ended
-    by itself or by SIGINT/SIGTERM (this call's learning plus its demonstrations: they are
-    part of what the run cost; a SIGKILLed call's time is lost), the number of resumes (the
+    """RUN/summary.json: the run's timesteps, its wall time (``wall_time_s``: the time that
+    made the model, its demonstrations and the learning of every call up to the checkpoint
+    this call resumed from, plus this call's; what a call spent past its last checkpoint
+    before a kill was lost with its steps, and is not counted), the number of resumes (the
     entries of resumes.yml, so a resume after a kill counts too), the demonstrations'
     transitions and time (``demo``, this call's, else those an earlier call recorded), and
     ``interrupted`` (the signal's name) where this call was stopped before the end."""
     previous = json.loads((run / "summary.json").read_text()) if (run / "summary.json").exists() else {}
     resumes = load_yaml(run / "resumes.yml", "resume log") if (run / "resumes.yml").exists() else []
     summary = {"env_id": args.env, "algo": args.algo, "timesteps": timesteps,
-               "wall_time_s": (previous.get("wall_time_s", 0.0) + learn_seconds
-                               + demo.get("demo_time_s", 0.0)),
+               "wall_time_s": float(wall_time_s),
                "seed": args.seed, "resumes": len(resumes) if isinstance(resumes, list) else 0,
                **{k: previous[k] for k in ("demo_transitions", "demo_time_s") if k in previous}, **demo}
     if interrupted:

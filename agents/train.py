@@ -47,9 +47,9 @@ from arm6r_gym.agents.run_folder import (
     load_checkpoint,
     prepare_run_dir,
     record_call,
-    recorded_wall_time,
     resolve_call,
     resume_command,
+    resumed_wall_time,
     run_folder,
     save_model,
     truncate_logs,
@@ -142,6 +142,7 @@ def _train(given: TrainArgs, argv: list[str], stop: SignalStop) -> Path:
         AtomicCheckpoint,
         ResumableEval,
         ResumingTensorBoard,
+        RunClock,
         StderrProgress,
         StderrTable,
         StopOnSignal,
@@ -172,6 +173,7 @@ def _train(given: TrainArgs, argv: list[str], stop: SignalStop) -> Path:
         if args.resume:
             model, checkpoint = load_checkpoint(cls, run, env, args)
             purge_step = checkpoint_steps(checkpoint)
+            spent = resumed_wall_time(run, checkpoint)
             truncate_logs(run, purge_step)
             print(f"arm6r train: resuming {run} from {checkpoint.name} ({model.num_timesteps} of "
                   f"{hp['n_timesteps']} steps)", file=sys.stderr)
@@ -197,11 +199,12 @@ def _train(given: TrainArgs, argv: list[str], stop: SignalStop) -> Path:
                       f"dataset {hp['demos_dataset']} in the replay buffer"
                       + (f" ({added['left_out']} left out: the {n_envs} env slots run out together)"
                          if added["left_out"] else ""), file=sys.stderr)
+        # the run's wall time: its budget and summary.json's
+        clock = RunClock(spent if args.resume else demo.get("demo_time_s", 0.0))
         model.env_id = args.env                         # saved in every zip: eval checks it
         record_call(run, args, hp, argv)
         stop.mode = "flag"                              # from here a signal saves the model
         progress = None
-        t0 = time.perf_counter()
         try:
             with children_ignore_sigint():
                 eval_env = build_vec_env(args.env, 1, "dummy", args.seed + 10_000, env_kwargs)
@@ -210,20 +213,19 @@ def _train(given: TrainArgs, argv: list[str], stop: SignalStop) -> Path:
             model.set_logger(logger)
             callbacks = [
                 StopOnSignal(stop),
-                AtomicCheckpoint(max(1, args.checkpoint_freq // n_envs), run / "checkpoints"),
+                AtomicCheckpoint(max(1, args.checkpoint_freq // n_envs), run / "checkpoints", clock=clock),
                 ResumableEval(eval_env, run, n_eval_episodes=int(hp.get("eval_episodes", 30)),
                               eval_freq=max(1, int(hp.get("eval_freq", 5000)) // n_envs), deterministic=True),
             ]
             if hp.get("max_minutes"):
-                # the budget is the run's total, as --timesteps is: a resume gets what the earlier
-                # calls left (those that ended by themselves or by a signal; a SIGKILLed call's is lost)
-                spent = recorded_wall_time(run) if args.resume else demo.get("demo_time_s", 0.0)
-                callbacks.append(WallClockLimit(float(hp["max_minutes"]), spent))
+                # the budget is the run's total, as --timesteps is: a resume gets what its
+                # checkpoint left
+                callbacks.append(WallClockLimit(float(hp["max_minutes"]), clock))
             progress = StderrProgress(int(hp["n_timesteps"])) if args.progress else None
             if progress is not None:
                 callbacks.append(progress)
             remaining = int(hp["n_timesteps"]) - int(model.num_timesteps)
-            t0 = time.perf_counter()
+            clock.start()
             if remaining > 0 and not stop.signum:
                 model.learn(total_timesteps=remaining, callback=CallbackList(callbacks),
                             reset_num_timesteps=not args.resume)
@@ -240,9 +242,9 @@ def _train(given: TrainArgs, argv: list[str], stop: SignalStop) -> Path:
         saved = checkpoints / f"model_{steps}_steps.zip"
         if signum or not saved.exists():
             # the end (or the interruption) as a checkpoint too: a resume goes on from exactly here
-            saved = save_checkpoint(model, checkpoints)
+            saved = save_checkpoint(model, checkpoints, wall_time_s=clock.seconds())
         save_model(run, model)
-        write_summary(run, args, steps, time.perf_counter() - t0, demo, interrupted=name or None)
+        write_summary(run, args, steps, clock.seconds(), demo, interrupted=name or None)
         if signum:
             raise Interrupted(signum, f"interrupted by {name} at {steps} steps; saved {run / 'model.zip'} and "
                                       f"{saved}; resume with {resume_command(argv)}")

@@ -298,3 +298,32 @@ def test_max_minutes_is_the_runs_total_across_resumes(tmp_path):
     train(TrainArgs(env="Arm6RBallGraspViaPoint-v0", algo="sac", out=str(run), timesteps=1020, resume=True,
                     max_minutes=spent / 60.0, progress=False, checkpoint_freq=10), argv=["arm6r", "train"])
     assert json.loads((run / "summary.json").read_text())["timesteps"] <= 21
+
+
+@pytest.mark.filterwarnings("ignore:The last trajectory in the replay buffer will be truncated")
+def test_a_resume_after_a_kill_gets_the_budget_its_checkpoint_left(tmp_path):
+    """A killed call (a sweep's stop ends its trials so) writes no summary.json: each
+    checkpoint records the run's wall time, and a resume gets what that checkpoint left, not
+    a whole budget anew (it did: a study run stopped and resumed twice trained 59 minutes of
+    a 30-minute budget)."""
+    from arm6r_gym.agents.callbacks import buffer_path, checkpoint_wall_time, clock_path, list_checkpoints
+
+    run = tmp_path / "run"
+    hp = ["demos=0", "learning_starts=10", "eval_freq=1000", "buffer_size=500", "batch_size=8",
+          "policy_kwargs={net_arch: [16]}"]
+    train(TrainArgs(env="Arm6RBallGraspViaPoint-v0", algo="sac", out=str(run), timesteps=30, hp=hp,
+                    progress=False, checkpoint_freq=10), argv=["arm6r", "train"])
+    checkpoints = list_checkpoints(run / "checkpoints")
+    clocks = [checkpoint_wall_time(p) for p in checkpoints]
+    summary = json.loads((run / "summary.json").read_text())
+    assert [int(p.stem.split("_")[1]) for p in checkpoints] == [10, 20, 30]
+    assert 0 < clocks[0] < clocks[1] < clocks[2] <= summary["wall_time_s"], (clocks, summary)
+    # what a kill after the checkpoint at 20 steps leaves: no summary, nothing later
+    (run / "summary.json").unlink()
+    for path in (checkpoints[2], buffer_path(checkpoints[2]), clock_path(checkpoints[2])):
+        path.unlink(missing_ok=True)
+    # the budget is what the run had used at step 20: a resume asking for 1000 steps more stops at once
+    train(TrainArgs(env="Arm6RBallGraspViaPoint-v0", algo="sac", out=str(run), timesteps=1020, resume=True,
+                    max_minutes=clocks[1] / 60.0, progress=False, checkpoint_freq=10), argv=["arm6r", "train"])
+    resumed = json.loads((run / "summary.json").read_text())
+    assert resumed["timesteps"] <= 21 and resumed["wall_time_s"] >= clocks[1], resumed
