@@ -110,9 +110,6 @@ def run(out: str | Path, episodes: int = 500, policies: list[str] | None = None,
     return cells
 
 
-_SIGNALS = {"SIGINT": signal.SIGINT, "SIGTERM": signal.SIGTERM}
-
-
 def _cells(todo: list, fn, jobs: int, cells_dir: Path):
     """Run ``fn`` on every job of ``todo`` ((path, job) pairs), writing each finished cell
     whole to its path (a killed run leaves whole cells only) and yielding it. SIGINT or SIGTERM
@@ -131,7 +128,7 @@ def _cells(todo: list, fn, jobs: int, cells_dir: Path):
                 tmp.write_text(json.dumps(cell, indent=1) + "\n")
                 os.replace(tmp, path)
                 kept += 1
-            signum = stop.signum or _SIGNALS.get(cell.get("interrupted"))
+            signum = stop.signum or (signal.Signals[cell["interrupted"]] if "interrupted" in cell else None)
             if signum:
                 pool.shutdown(wait=False, cancel_futures=True)
                 raise Interrupted(signum, f"interrupted by {signal.Signals(signum).name}: {kept} cells of this "
