@@ -36,7 +36,7 @@ from arm6r_gym.files import atomic_path, atomic_write_text
 
 __all__ = ["AppendingCSV", "AtomicCheckpoint", "ResumableEval", "ResumingTensorBoard", "RunClock", "StderrProgress",
            "StderrTable", "StopOnSignal", "WallClockLimit", "buffer_path", "checkpoint_steps", "checkpoint_wall_time",
-           "clock_path", "list_checkpoints", "save_checkpoint"]
+           "clock_path", "list_checkpoints", "record_wall_time", "save_checkpoint"]
 
 _CHECKPOINT = re.compile(r"model_(\d+)_steps\.zip")
 
@@ -69,6 +69,12 @@ def checkpoint_wall_time(checkpoint: Path) -> float | None:
         return None
 
 
+def record_wall_time(checkpoint: Path, wall_time_s: float) -> None:
+    """Write the run's wall time at ``checkpoint`` beside it (atomic)."""
+    atomic_write_text(clock_path(checkpoint), json.dumps({"timesteps": checkpoint_steps(checkpoint),
+                                                          "wall_time_s": float(wall_time_s)}) + "\n")
+
+
 def save_checkpoint(model, folder: str | Path, keep_buffers: int = 2, wall_time_s: float | None = None) -> Path:
     """``FOLDER/model_<model.num_timesteps>_steps.zip`` and its replay buffer, each atomic,
     the buffer first (a checkpoint's model never exists without its buffer), and before the
@@ -81,8 +87,7 @@ def save_checkpoint(model, folder: str | Path, keep_buffers: int = 2, wall_time_
         with atomic_path(buffer_path(path), suffix=".pkl") as tmp:
             model.save_replay_buffer(tmp)
     if wall_time_s is not None:
-        atomic_write_text(clock_path(path), json.dumps({"timesteps": int(model.num_timesteps),
-                                                        "wall_time_s": float(wall_time_s)}) + "\n")
+        record_wall_time(path, wall_time_s)
     with atomic_path(path, suffix=".zip") as tmp:
         model.save(tmp)
     for old in list_checkpoints(folder)[:-keep_buffers]:

@@ -148,6 +148,7 @@ def _train(given: TrainArgs, argv: list[str], stop: SignalStop) -> Path:
         StopOnSignal,
         WallClockLimit,
         checkpoint_steps,
+        record_wall_time,
         save_checkpoint,
     )
     from arm6r_gym.agents.vec import build_vec_env
@@ -240,11 +241,14 @@ def _train(given: TrainArgs, argv: list[str], stop: SignalStop) -> Path:
         steps = int(model.num_timesteps)
         checkpoints = run / "checkpoints"
         saved = checkpoints / f"model_{steps}_steps.zip"
+        wall = clock.seconds()                          # the checkpoint's and the summary's
         if signum or not saved.exists():
             # the end (or the interruption) as a checkpoint too: a resume goes on from exactly here
-            saved = save_checkpoint(model, checkpoints, wall_time_s=clock.seconds())
+            saved = save_checkpoint(model, checkpoints, wall_time_s=wall)
+        else:
+            record_wall_time(saved, wall)               # the periodic one at the last step: the call's end
         save_model(run, model)
-        write_summary(run, args, steps, clock.seconds(), demo, interrupted=name or None)
+        write_summary(run, args, steps, wall, demo, interrupted=name or None)
         if signum:
             raise Interrupted(signum, f"interrupted by {name} at {steps} steps; saved {run / 'model.zip'} and "
                                       f"{saved}; resume with {resume_command(argv)}")
