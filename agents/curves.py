@@ -118,28 +118,35 @@ def _band(curves: list[tuple[np.ndarray, np.ndarray]], grid: np.ndarray):
 def plot_study(study_dir: str | Path, out: str | Path) -> Path:
     """A sweep's curves: success against decisions and against wall time, each configuration's
     mean across seeds with its 95% band (``DIR/study.json`` names the run folders; the seeds
-    whose trial did not finish, its ``incomplete_seeds``, are left out as from its means)."""
+    whose trial did not finish, its ``incomplete_seeds``, are left out as from its means).
+    A study of several tasks gets a row of the two panels per task."""
     import json
 
+    from arm6r_gym.envs.registry import spec_of
     from arm6r_gym.plotting import pyplot
 
     study_dir = Path(study_dir)
     study = json.loads((study_dir / "study.json").read_text())
+    configurations = study["configurations"]
+    tasks = list(dict.fromkeys(spec_of(c["env_id"]).task for c in configurations))
     plt = pyplot()
-    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.5), sharey=True)
-    # one colour per action mode (the env id without its reward suffix), the dense reward solid
-    # and the sparse one dashed, so a study of modes x rewards reads at a glance
-    modes = list(dict.fromkeys(c["env_id"].replace("Dense-", "-") for c in study["configurations"]))
-    for c in study["configurations"]:
+    fig, axes = plt.subplots(len(tasks), 2, figsize=(11, 4.5 if len(tasks) == 1 else 3.2 * len(tasks)),
+                             sharey=True, squeeze=False)
+    # one colour per action mode (the env id without its task and reward), the dense reward
+    # solid and the sparse one dashed, so a study of modes x rewards reads at a glance
+    modes = list(dict.fromkeys(spec_of(c["env_id"]).mode for c in configurations))
+    for c in configurations:
+        spec = spec_of(c["env_id"])
+        a, b = axes[tasks.index(spec.task)]
         unfinished = c.get("incomplete_seeds") or {}          # not in the means: not in the bands either
         runs = [study_dir / "runs" / f"{c['algo']}_{c['env_id']}_s{seed}" for seed in c["seeds"]
                 if str(seed) not in unfinished]
         curves = [load_curve(r) for r in runs if (r / "eval" / "evaluations.npz").exists()]
         if not curves:
             continue
-        color = f"C{modes.index(c['env_id'].replace('Dense-', '-')) % 10}"
-        style = "-" if "Dense-" in c["env_id"] else "--"
-        label = f"{c['algo'].upper()} {c['env_id']} ({len(curves)} seeds)"
+        color = f"C{modes.index(spec.mode) % 10}"
+        style = "-" if spec.reward == "dense" else "--"
+        label = f"{c['algo'].upper()} {c['env_id']} ({len(curves)} seed{'s' * (len(curves) > 1)})"
         for ax, key in ((a, "steps"), (b, "wall")):
             xs = [np.concatenate([[0.0], cv[key]]) for cv in curves]
             ys = [np.concatenate([[0.0], cv["success"]]) for cv in curves]
@@ -148,5 +155,19 @@ def plot_study(study_dir: str | Path, out: str | Path) -> Path:
             scale = 1 / 60 if key == "wall" else 1
             ax.plot(grid * scale, 100 * mean, color=color, linestyle=style, label=label)
             ax.fill_between(grid * scale, 100 * lo, 100 * hi, color=color, alpha=0.12)
-    return _finish(fig, a, b, out, "one core per run", "evaluation success (%), mean, 95% band",
-                   legend_below=len(study["configurations"]) > 3)
+    if len(tasks) == 1:
+        a, b = axes[0]
+        return _finish(fig, a, b, out, "one core per run", "evaluation success (%), mean, 95% band",
+                       legend_below=len(configurations) > 3)
+    from arm6r_gym.plotting import save_figure
+
+    for (a, b), task in zip(axes, tasks):
+        for ax in (a, b):
+            ax.grid(alpha=0.3)
+            ax.set_ylim(-2, 102)
+        a.set_ylabel(f"{task}: success (%)")
+        a.legend(fontsize=7, loc="lower right")
+    axes[-1][0].set_xlabel("agent decisions (environment steps)")
+    axes[-1][1].set_xlabel("wall time (min), one core per run")
+    fig.suptitle("evaluation success: mean across seeds, 95% band", fontsize=10)
+    return save_figure(fig, out)

@@ -30,7 +30,10 @@ def sweep_table(name: str = "viapoint_reliable", checkpoint: int = 10_000) -> st
     """Per seed: evaluations during training (decisions and minutes to 50%/90%, final) and the
     final model on 100 unseen episodes (results/sweeps/NAME/eval_unseen/*.json); where the
     sweep's checkpoints after ``checkpoint`` decisions were evaluated too
-    (RUN_checkpoints_model_N_steps.json), a column with those and the minute they were taken."""
+    (RUN_checkpoints_model_N_steps.json), a column with those and the minute they were taken;
+    where the best models were evaluated (RUN_best_model.json), a column with those; and each
+    run's whole training, decisions and minutes, from its kept summary.json (runs that shared
+    the machine make fewer decisions in their minutes: the count says how much each learned)."""
     from arm6r_gym.agents.curves import load_curve
 
     folder = R / "sweeps" / name
@@ -43,7 +46,14 @@ def sweep_table(name: str = "viapoint_reliable", checkpoint: int = 10_000) -> st
     if early:
         head += f" unseen: at {checkpoint:,} decisions (minute) |"
         rule += "---:|"
+    best = any(unseen.glob("*_best_model.json"))
+    if best:
+        head += " unseen: best model (100 ep.) |"
+        rule += "---:|"
+    head += " trained: decisions (minutes) |"
+    rule += "---:|"
     rows = [head, rule]
+    extra = int(early) + int(best) + 1
 
     def fmt(v, scale=1.0, pattern="{:,.0f}"):
         return "never" if v is None else pattern.format(v / scale)
@@ -54,14 +64,12 @@ def sweep_table(name: str = "viapoint_reliable", checkpoint: int = 10_000) -> st
             run = f"sac_{c['env_id']}_s{seed}"
             path = unseen / f"{run}_model.json"
             if s.get("final_success") is None or not path.exists():
-                rows.append(f"| {label} | {seed} | not run yet | | | | | |" + (" |" if early else ""))
+                rows.append(f"| {label} | {seed} | not run yet | | | | | |" + " |" * extra)
                 continue
             u = json.loads(path.read_text())
-            lo, hi = u["success_ci95"]
             row = (f"| {label} | {seed} | {fmt(s.get('decisions_to_50'))} / {fmt(s.get('decisions_to_90'))} | "
                    f"{fmt(s.get('wall_s_to_50'), 60, '{:.1f}')} / {fmt(s.get('wall_s_to_90'), 60, '{:.1f}')} | "
-                   f"{100 * s['final_success']:.0f}% | "
-                   f"{100 * u['success_rate']:.0f}% ({100 * lo:.0f}–{100 * hi:.0f}) | "
+                   f"{100 * s['final_success']:.0f}% | {_success(u)} | "
                    f"{u['ik_failures_per_episode']:.2f} | {u['mean_decisions']:.2f} |")
             if early:
                 cp = unseen / f"{run}_checkpoints_model_{checkpoint}_steps.json"
@@ -71,8 +79,23 @@ def sweep_table(name: str = "viapoint_reliable", checkpoint: int = 10_000) -> st
                     row += f" {100 * json.loads(cp.read_text())['success_rate']:.0f}% ({minute:.1f}) |"
                 else:
                     row += " |"
+            if best:
+                b = unseen / f"{run}_best_model.json"
+                row += f" {_success(json.loads(b.read_text()))} |" if b.exists() else " |"
+            summary = folder / "runs" / run / "summary.json"
+            if summary.exists():
+                t = json.loads(summary.read_text())
+                row += f" {t['timesteps']:,} ({t['wall_time_s'] / 60:.1f}) |"
+            else:
+                row += " |"
             rows.append(row)
     return "\n".join(rows)
+
+
+def _success(r: dict) -> str:
+    """An `arm6r eval` JSON's success and its 95% interval, in whole percent."""
+    lo, hi = r["success_ci95"]
+    return f"{100 * r['success_rate']:.0f}% ({100 * lo:.0f}–{100 * hi:.0f})"
 
 
 def _label(env_id: str) -> str:

@@ -199,6 +199,23 @@ def test_plot_learning_curves_from_the_committed_runs(tmp_path):
     assert cli.main(["plot", "curves", "--out", str(tmp_path / "x.png")]) == 2, "needs --runs"
 
 
+def test_a_study_of_several_tasks_plots_a_row_per_task(tmp_path):
+    """`arm6r plot curves --study` on the kept tasks study (three tasks) and on the grasp's
+    study (one): the figure of three tasks is a row of two panels per task, so it is about
+    three times the height of the one-task figure at the same width."""
+    from PIL import Image
+
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    sizes = {}
+    for name in ("tasks_study", "study"):
+        out = tmp_path / f"{name}.png"
+        assert cli.main(["plot", "curves", "--study", os.path.join(root, "results", "sweeps", name),
+                         "--out", str(out)]) == 0
+        sizes[name] = Image.open(out).size
+    (w3, h3), (w1, h1) = sizes["tasks_study"], sizes["study"]
+    assert w3 == w1 and 2 < h3 / h1 < 3, sizes
+
+
 def test_bench_accuracy_table(capsys):
     assert cli.main(["bench", "--only", "accuracy"]) == 0
     out = capsys.readouterr().out

@@ -144,28 +144,52 @@ def test_the_sweep_tables_are_the_kept_unseen_evaluations():
     """`scripts/results_table.py --sweep NAME` (the per-seed tables of docs/results.md, kept as
     results/sweeps/NAME/table.md and included there) against the kept JSON files: every seed
     of every configuration has a row, and its unseen cell is that seed's final model's success
-    and 95% interval as `arm6r eval` wrote them, and where the checkpoint after 10,000
-    decisions was evaluated, its success."""
+    and 95% interval as `arm6r eval` wrote them; where the checkpoint after 10,000 decisions
+    or the best model was evaluated, its success; and the decisions and minutes the run's own
+    summary.json says it trained."""
     import json
 
-    for name in ("viapoint_reliable", "viapoint_demos300"):
+    from arm6r_gym.envs.registry import spec_of
+
+    for name in ("viapoint_reliable", "viapoint_demos300", "tasks_viapoint_dense", "tasks_study"):
         folder = ROOT / "results" / "sweeps" / name
         study = json.loads((folder / "study.json").read_text())
         printed = _results_table("--sweep", name)
         assert printed == (folder / "table.md").read_text(), \
             f"results/sweeps/{name}/table.md is stale: python scripts/results_table.py --sweep {name} > it"
         assert folder / "table.md" in _includes(RESULTS_PAGE), name
-        out = printed.splitlines()[2:]
+        head, _, *out = printed.splitlines()
+        column = {title: i for i, title in enumerate(head.strip("| ").split(" | "))}
         seeds = [(c["env_id"], seed) for c in study["configurations"] for seed in c["per_seed"]]
-        assert len(out) == len(seeds) == 10, name
+        assert len(out) == len(seeds) == sum(len(c["seeds"]) for c in study["configurations"]), name
         for line, (env_id, seed) in zip(out, seeds):
-            cells = line.strip("| ").split(" | ")
-            assert cells[1] == str(seed) and env_id.replace("Arm6RBallGrasp", "").replace("-v0", "") in cells[0]
-            u = json.loads((folder / "eval_unseen" / f"sac_{env_id}_s{seed}_model.json").read_text())
-            lo, hi = u["success_ci95"]
-            assert cells[5] == f"{100 * u['success_rate']:.0f}% ({100 * lo:.0f}–{100 * hi:.0f})", (name, line)
-            early = folder / "eval_unseen" / f"sac_{env_id}_s{seed}_checkpoints_model_10000_steps.json"
+            cells = [cell.strip() for cell in line.strip()[1:-1].split("|")]
+            assert len(cells) == len(column), line
+            assert cells[1] == str(seed), line
+            spec = spec_of(env_id)
+            assert spec.mode in cells[0] and (spec.task == "Grasp" or spec.task in cells[0]), line
+            run = f"sac_{env_id}_s{seed}"
+            final = folder / "eval_unseen" / f"{run}_model.json"
+            if not final.exists():
+                assert cells[2] == "not run yet" and not any(cells[3:]), line
+                continue
+            assert cells[column["unseen: final model (100 ep.)"]] == _success_cell(final), (name, line)
+            early = folder / "eval_unseen" / f"{run}_checkpoints_model_10000_steps.json"
             if early.exists():              # the 10,000-decision checkpoint's column
-                assert cells[8].startswith(f"{100 * json.loads(early.read_text())['success_rate']:.0f}% ("), line
-            else:
-                assert len(cells) == 8, line
+                success = f"{100 * json.loads(early.read_text())['success_rate']:.0f}% ("
+                assert cells[column["unseen: at 10,000 decisions (minute)"]].startswith(success), line
+            best = folder / "eval_unseen" / f"{run}_best_model.json"
+            if best.exists():
+                assert cells[column["unseen: best model (100 ep.)"]] == _success_cell(best), line
+            summary = json.loads((folder / "runs" / run / "summary.json").read_text())
+            assert cells[column["trained: decisions (minutes)"]] == \
+                f"{summary['timesteps']:,} ({summary['wall_time_s'] / 60:.1f})", line
+
+
+def _success_cell(path):
+    """An `arm6r eval` JSON's success and 95% interval as the tables print them."""
+    import json
+
+    r = json.loads(path.read_text())
+    lo, hi = r["success_ci95"]
+    return f"{100 * r['success_rate']:.0f}% ({100 * lo:.0f}–{100 * hi:.0f})"
