@@ -186,6 +186,38 @@ def test_the_sweep_tables_are_the_kept_unseen_evaluations():
                 f"{summary['timesteps']:,} ({summary['wall_time_s'] / 60:.1f})", line
 
 
+
+def test_the_tasks_studys_seed_3_trained_its_configurations_decisions():
+    """The tasks study's seed 3 outside the bar (docs/results.md, "Seed 3 at a decision
+    budget"): every kept seed-3 run trained exactly as many decisions as its configuration's
+    seeds 1 and 2 did on average (rounded), from their own kept summary.json files, with the
+    study's demonstrations; the bar's seed 3 (tasks_viapoint_dense) is the 30-minute run it
+    was."""
+    import json
+
+    import yaml
+
+    folder = ROOT / "results" / "sweeps" / "tasks_study"
+    bar = yaml.safe_load((ROOT / "configs" / "sweeps" / "tasks_viapoint_dense.yml").read_text())["envs"]
+    spec = yaml.safe_load((folder / "spec.yml").read_text())
+
+    def summary(env_id, seed):
+        path = folder / "runs" / f"sac_{env_id}_s{seed}" / "summary.json"
+        return json.loads(path.read_text()) if path.exists() else None
+
+    for env_id in spec["envs"]:
+        third = summary(env_id, 3)
+        if third is None:
+            continue
+        first, second = summary(env_id, 1), summary(env_id, 2)
+        if env_id in bar:
+            assert third["wall_time_s"] >= 0.99 * 60 * spec["max_minutes"], env_id
+            continue
+        assert third["timesteps"] == round((first["timesteps"] + second["timesteps"]) / 2), env_id
+        config = yaml.safe_load((folder / "runs" / f"sac_{env_id}_s3" / "config.yml").read_text())
+        assert config["demos"] == spec["hp"]["demos"] and config["env_id"] == env_id, env_id
+
+
 def _success_cell(path):
     """An `arm6r eval` JSON's success and 95% interval as the tables print them."""
     import json

@@ -6,6 +6,8 @@
 # Its ViaPoint dense runs are those of configs/sweeps/tasks_viapoint_dense.yml (same command,
 # same seeds): copy that sweep's run folders into this one's runs/ and --resume skips them.
 #   arm6r sweep configs/sweeps/tasks_study.yml --out runs/sweeps/tasks_study [--resume]
+# Its seed 3 outside ViaPoint dense ran on a slower machine at a decision budget instead (the
+# mean decisions of seeds 1 and 2): scripts/tasks_study_seed3.sh, docs/results.md.
 envs: [Arm6RBallInterceptViaPointDense-v0, Arm6RBallOverWallViaPointDense-v0, Arm6RBallPlaceViaPointDense-v0,
        Arm6RBallInterceptViaPoint-v0, Arm6RBallOverWallViaPoint-v0, Arm6RBallPlaceViaPoint-v0,
        Arm6RBallInterceptEEDeltaDense-v0, Arm6RBallOverWallEEDeltaDense-v0, Arm6RBallPlaceEEDeltaDense-v0,
