@@ -80,25 +80,34 @@ def plot_learning_curves(runs: list[str | Path], out: str | Path) -> Path:
         a.plot(np.maximum(c["steps"], 1), 100 * c["success"], marker=".", label=c["label"])
         b.plot(c["wall"] / 60, 100 * c["success"], marker=".", label=c["label"])
     a.set_xscale("log")
-    return _finish(fig, a, b, out, "one core", "evaluation success rate (%)")
+    return _finish(fig, [(a, b)], out, "one core", ["evaluation success rate (%)"])
 
 
-def _finish(fig, a, b, out, wall_note: str, ylabel: str, legend_below: bool = False) -> Path:
-    """Axis labels, grid, limits and legend of the two success panels (inside the left one,
-    or below both when there are many lines), then save."""
+def _finish(fig, rows, out, wall_note: str, ylabels: list[str], legend: str = "upper left",
+            title: str | None = None, wall_limit: float | None = None) -> Path:
+    """Axis labels, grid, limits and legends of rows of the two success panels (against
+    decisions, against wall minutes), then save: each row's legend inside its left panel at
+    ``legend``, or one legend below the figure when ``legend == "below"`` (many lines); the
+    wall panels end at ``wall_limit`` minutes when it is given."""
     from arm6r_gym.plotting import save_figure
 
-    a.set_xlabel("agent decisions (environment steps)")
-    b.set_xlabel(f"wall time (min), {wall_note}")
-    a.set_ylabel(ylabel)
-    for ax in (a, b):
-        ax.grid(alpha=0.3)
-        ax.set_ylim(-2, 102)
-    if legend_below:
-        handles, labels = a.get_legend_handles_labels()
+    rows[-1][0].set_xlabel("agent decisions (environment steps)")
+    rows[-1][1].set_xlabel(f"wall time (min), {wall_note}")
+    for (a, b), ylabel in zip(rows, ylabels):
+        a.set_ylabel(ylabel)
+        for ax in (a, b):
+            ax.grid(alpha=0.3)
+            ax.set_ylim(-2, 102)
+        if wall_limit is not None:
+            b.set_xlim(0, wall_limit)
+        if legend != "below":
+            a.legend(fontsize=8 if len(rows) == 1 else 7, loc=legend)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    if legend == "below":
+        handles, labels = rows[0][0].get_legend_handles_labels()
         fig.legend(handles, labels, fontsize=8, loc="lower center", ncol=2, frameon=False)
         return save_figure(fig, out, rect=(0, 0.055 * ((len(labels) + 1) // 2), 1, 1))
-    a.legend(fontsize=8, loc="upper left")
     return save_figure(fig, out)
 
 
@@ -155,19 +164,15 @@ def plot_study(study_dir: str | Path, out: str | Path) -> Path:
             scale = 1 / 60 if key == "wall" else 1
             ax.plot(grid * scale, 100 * mean, color=color, linestyle=style, label=label)
             ax.fill_between(grid * scale, 100 * lo, 100 * hi, color=color, alpha=0.12)
+    # a run far past the study's wall-clock budget (one trained to a decision budget on a slower
+    # machine) would stretch the wall panels: they then end at the budget (a run that stopped at
+    # the budget ends moments after it), the decisions panels do not
+    budget = study.get("spec", {}).get("max_minutes")
+    longest = max((line.get_xdata()[-1] for _, b in axes for line in b.get_lines()), default=0)
+    wall_limit = budget if budget is not None and longest > 1.05 * budget else None
+    wall_note = "one core per run" + (f", cut at the {budget:g}-minute budget" if wall_limit else "")
     if len(tasks) == 1:
-        a, b = axes[0]
-        return _finish(fig, a, b, out, "one core per run", "evaluation success (%), mean, 95% band",
-                       legend_below=len(configurations) > 3)
-    from arm6r_gym.plotting import save_figure
-
-    for (a, b), task in zip(axes, tasks):
-        for ax in (a, b):
-            ax.grid(alpha=0.3)
-            ax.set_ylim(-2, 102)
-        a.set_ylabel(f"{task}: success (%)")
-        a.legend(fontsize=7, loc="lower right")
-    axes[-1][0].set_xlabel("agent decisions (environment steps)")
-    axes[-1][1].set_xlabel("wall time (min), one core per run")
-    fig.suptitle("evaluation success: mean across seeds, 95% band", fontsize=10)
-    return save_figure(fig, out)
+        return _finish(fig, axes, out, wall_note, ["evaluation success (%), mean, 95% band"],
+                       legend="below" if len(configurations) > 3 else "upper left", wall_limit=wall_limit)
+    return _finish(fig, axes, out, wall_note, [f"{task}: success (%)" for task in tasks], legend="lower right",
+                   title="evaluation success: mean across seeds, 95% band", wall_limit=wall_limit)

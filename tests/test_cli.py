@@ -5,6 +5,7 @@ import os
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -199,21 +200,45 @@ def test_plot_learning_curves_from_the_committed_runs(tmp_path):
     assert cli.main(["plot", "curves", "--out", str(tmp_path / "x.png")]) == 2, "needs --runs"
 
 
-def test_a_study_of_several_tasks_plots_a_row_per_task(tmp_path):
+def test_a_study_of_several_tasks_plots_a_row_per_task(tmp_path, monkeypatch):
     """`arm6r plot curves --study` on the kept tasks study (three tasks) and on the grasp's
     study (one): the figure of three tasks is a row of two panels per task, so it is about
-    three times the height of the one-task figure at the same width."""
+    three times the height of the one-task figure at the same width. The tasks study's seed-3
+    runs trained past its wall-clock budget (to a decision budget, on a slower machine): its
+    wall panels end at the budget its spec.yml states, the grasp study's (every run stopped at
+    its budget) end where its runs do."""
+    import yaml
     from PIL import Image
 
-    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    from arm6r_gym import plotting
+
+    limits, save = {}, plotting.save_figure
+
+    def keep_limits(fig, out, **kw):           # the axes' x ranges, read as the figure is saved
+        limits[Path(out).stem] = [ax.get_xlim() for ax in fig.axes]
+        return save(fig, out, **kw)
+
+    monkeypatch.setattr(plotting, "save_figure", keep_limits)
+    root = Path(__file__).resolve().parent.parent
     sizes = {}
     for name in ("tasks_study", "study"):
         out = tmp_path / f"{name}.png"
-        assert cli.main(["plot", "curves", "--study", os.path.join(root, "results", "sweeps", name),
-                         "--out", str(out)]) == 0
+        assert cli.main(["plot", "curves", "--study", str(root / "results" / "sweeps" / name), "--out", str(out)]) == 0
         sizes[name] = Image.open(out).size
     (w3, h3), (w1, h1) = sizes["tasks_study"], sizes["study"]
     assert w3 == w1 and 2 < h3 / h1 < 3, sizes
+
+    def budget_and_longest(name):
+        kept = root / "results" / "sweeps" / name
+        minutes = max(json.loads(f.read_text())["wall_time_s"] / 60 for f in kept.glob("runs/*/summary.json"))
+        return yaml.safe_load((kept / "spec.yml").read_text())["max_minutes"], minutes
+
+    budget, longest = budget_and_longest("tasks_study")
+    assert longest > 1.5 * budget, "a seed-3 run trained well past the budget"
+    assert limits["tasks_study"][1::2] == [(0, budget)] * 3       # the wall panels
+    assert all(x[1] > 10_000 for x in limits["tasks_study"][0::2])  # decisions: not cut
+    budget, longest = budget_and_longest("study")
+    assert longest < 1.05 * budget and limits["study"][1][1] > longest
 
 
 def test_bench_accuracy_table(capsys):
