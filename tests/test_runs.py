@@ -54,7 +54,12 @@ def _wait_for(path: Path, proc: subprocess.Popen, timeout: float = 60.0) -> None
 
 def _stop(proc: subprocess.Popen, sig: int) -> tuple[int, str, str]:
     proc.send_signal(sig)                          # its PID only, never the group
-    out, err = proc.communicate(timeout=60)
+    try:
+        out, err = proc.communicate(timeout=60)
+    except subprocess.TimeoutExpired:              # it ignored the signal: fail, leaving nothing running
+        proc.kill()
+        out, err = proc.communicate()
+        pytest.fail(f"the process went on for 60 s after signal {sig}: {err[-2000:]}")
     return proc.returncode, out, err
 
 
