@@ -1,0 +1,20 @@
+env: Arm6RBallOverWallEEDelta-v0
+algo: sac
+out: runs/sweeps/tasks_study/runs/sac_Arm6RBallOverWallEEDelta-v0_s3
+timesteps: 94628
+seed: 3
+n_envs: null
+hp:
+- demos=300
+interpolation: quintic
+max_minutes: 600.0
+force: false
+resume: false
+allow_empty_buffer: false
+progress: false
+checkpoint_freq: 10000
+log_every: 0
+config: null
+device: cpu
+threads: 1
+resume_or_start: false
