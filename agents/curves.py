@@ -135,6 +135,9 @@ def plot_study(study_dir: str | Path, out: str | Path) -> Path:
     from arm6r_gym.plotting import pyplot
 
     study_dir = Path(study_dir)
+    if not (study_dir / "study.json").is_file():
+        raise FileNotFoundError(f"--study {study_dir}: not a sweep folder (no study.json in it; arm6r sweep writes "
+                                "one into its --out folder, and --report rewrites it)")
     study = json.loads((study_dir / "study.json").read_text())
     configurations = study["configurations"]
     tasks = list(dict.fromkeys(spec_of(c["env_id"]).task for c in configurations))
@@ -164,6 +167,10 @@ def plot_study(study_dir: str | Path, out: str | Path) -> Path:
             scale = 1 / 60 if key == "wall" else 1
             ax.plot(grid * scale, 100 * mean, color=color, linestyle=style, label=label)
             ax.fill_between(grid * scale, 100 * lo, 100 * hi, color=color, alpha=0.12)
+    if not any(b.get_lines() for _, b in axes):
+        plt.close(fig)
+        raise ValueError(f"--study {study_dir}: no finished run of the study has an evaluation (its study.json lists "
+                         "the unevaluated trials): no curve to plot")
     # a run far past the study's wall-clock budget (one trained to a decision budget on a slower
     # machine) would stretch the wall panels: they then end at the budget (a run that stopped at
     # the budget ends moments after it), the decisions panels do not

@@ -175,13 +175,15 @@ class _Actor:
     """The recorded policy: the planner, a model or uniform random actions, with optional
     Gaussian noise on the normalised action; every action clipped to the box, as float32."""
 
-    def __init__(self, policy: str, env, env_id: str, noise: float):
+    def __init__(self, policy: str, env, env_id: str, noise: float, model=None):
         self.space = env.action_space
         self.low = self.space.low.astype(np.float64)
         self.high = self.space.high.astype(np.float64)
         self.noise = float(noise)
         self.random = policy == "random"
-        if not self.random:
+        if model is not None:
+            self.policy = model                   # a model zip, loaded and checked before the recording
+        elif not self.random:
             from arm6r_gym.agents.evaluate import load_policy
 
             self.policy = load_policy(policy, env, env_id=env_id)
@@ -216,8 +218,13 @@ def _episode(env, actor: _Actor, seed: int) -> tuple[float, int, dict]:
     return total, steps, info
 
 
-def _reference_score(env, actor: _Actor, episodes: int) -> float:
-    return float(np.mean([_episode(env, actor, REFERENCE_SEED + i)[0] for i in range(episodes)]))
+def _reference_score(env, actor: _Actor, episodes: int, stop=None) -> float:
+    returns = []
+    for i in range(episodes):
+        if stop is not None:
+            stop.check()
+        returns.append(_episode(env, actor, REFERENCE_SEED + i)[0])
+    return float(np.mean(returns))
 
 
 # ------------------------------------------------------------------------------ folders
@@ -287,7 +294,7 @@ def _publish(staging: Path, ds_id: str, root: Path, target: Path) -> None:
 def record_dataset(env_id: str, policy: str = "planner", episodes: int = 100, out: str | None = None,
                    noise: float = 0.0, seed: int = 0, force: bool = False, name: str | None = None,
                    ref_episodes: int = 100, progress: bool = True, command: str | None = None,
-                   env_kwargs: dict | None = None) -> dict:
+                   env_kwargs: dict | None = None, allow_env_mismatch: bool = False) -> dict:
     """Record ``episodes`` episodes of ``policy`` (``"planner"``, ``"random"`` or a model zip)
     on ``env_id`` (made with ``env_kwargs``, which the dataset's env spec keeps, so
     ``recover_environment()`` makes the same env) into the Minari dataset :func:`dataset_id` (``name`` or
@@ -295,9 +302,12 @@ def record_dataset(env_id: str, policy: str = "planner", episodes: int = 100, ou
     (``dataset_id``, ``path``, ``episodes``, ``steps``, ``success_rate``, ``mean_return``,
     ``ref_min_score``, ``ref_max_score``, ...). The reference scores are the mean returns of
     random actions and of the planner on ``ref_episodes`` episodes (seeds
-    :data:`REFERENCE_SEED` + i). SIGINT/SIGTERM stop it, write nothing and raise
+    :data:`REFERENCE_SEED` + i). A model zip trained on another env id, arm or space options
+    is refused before any episode runs, unless ``allow_env_mismatch``
+    (:func:`~arm6r_gym.agents.evaluate.load_policy`). SIGINT/SIGTERM stop it, from its first
+    moment to the dataset's rename into place, write nothing and raise
     :class:`~arm6r_gym.agents.evaluate.Interrupted`."""
-    from arm6r_gym.agents.evaluate import SEED_MAX, check_seed
+    from arm6r_gym.agents.evaluate import SEED_MAX, Interrupted, SignalStop, check_seed
     from arm6r_gym.envs.make import check_env_id
     from arm6r_gym.files import hold_lock
 
@@ -318,25 +328,44 @@ def record_dataset(env_id: str, policy: str = "planner", episodes: int = 100, ou
         raise NotADirectoryError(f"--out {root}: is a file, not a folder")
     target = root / ds_id
     _check_target(target, force)
-    minari = import_minari(recording=True)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    with hold_lock(target, "dataset"):
-        _check_target(target, force)                 # again: another writer may have just finished
-        _remove_stale_staging(target)
-        staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent))
+    # a signal from here to the rename (JAX importing included) writes nothing; one that
+    # arrived earlier, or that a library swallowed, stops it all the same
+    summary = None
+    with SignalStop(mode="raise") as stop:
         try:
-            (staging / STAGING_MARKER).write_text(f"{os.getpid()}\n")
-            summary = _record_into(minari, staging, env_id, dict(env_kwargs or {}), policy, episodes, noise, seed,
-                                   ds_id, ref_episodes, progress)
-            marker = {"made_by": "arm6r dataset", "dataset_id": ds_id, "env_id": env_id,
-                      "env_kwargs": dict(env_kwargs or {}), "policy": policy,
-                      "noise": noise, "seed": seed, "episodes": episodes, "ref_episodes": ref_episodes,
-                      "reference_seed": REFERENCE_SEED, "arm6r_gym_version": _version(),
-                      "command": command or " ".join(sys.argv)}
-            (staging / ds_id / MARKER).write_text(json.dumps(marker, indent=2, default=str) + "\n")
-            _publish(staging, ds_id, root, target)
-        finally:
-            shutil.rmtree(staging, ignore_errors=True)
+            stop.check()
+            minari = import_minari(recording=True)
+            stop.check()
+            target.parent.mkdir(parents=True, exist_ok=True)
+            with hold_lock(target, "dataset"):
+                _check_target(target, force)         # again: another writer may have just finished
+                _remove_stale_staging(target)
+                staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent))
+                try:
+                    (staging / STAGING_MARKER).write_text(f"{os.getpid()}\n")
+                    summary = _record_into(minari, staging, env_id, dict(env_kwargs or {}), policy, episodes, noise,
+                                           seed, ds_id, ref_episodes, progress, allow_env_mismatch)
+                    marker = {"made_by": "arm6r dataset", "dataset_id": ds_id, "env_id": env_id,
+                              "env_kwargs": dict(env_kwargs or {}), "policy": policy,
+                              "noise": noise, "seed": seed, "episodes": episodes, "ref_episodes": ref_episodes,
+                              "reference_seed": REFERENCE_SEED, "arm6r_gym_version": _version(),
+                              "command": command or " ".join(sys.argv)}
+                    (staging / ds_id / MARKER).write_text(json.dumps(marker, indent=2, default=str) + "\n")
+                    stop.mode = "hold"                   # the rename is not cut in two
+                    if stop.signum:                      # a signal the recording's libraries swallowed
+                        raise KeyboardInterrupt
+                    _publish(staging, ds_id, root, target)
+                finally:
+                    shutil.rmtree(staging, ignore_errors=True)
+            if stop.signum:                              # it came during the rename: the dataset is whole
+                raise Interrupted(stop.signum, f"interrupted by {stop.name} as the dataset was written; it is "
+                                               f"complete ({episodes} episodes): {target}")
+        except KeyboardInterrupt:
+            if stop.signum is None:
+                raise
+            done = summary["episodes"] if summary else 0
+            raise Interrupted(stop.signum, f"interrupted by {stop.name} after {done} of {episodes} episodes; "
+                                           "no dataset was written") from None
     return {**summary, "dataset_id": ds_id, "path": str(target), "root": str(root)}
 
 
@@ -347,13 +376,13 @@ def _version() -> str:
 
 
 def _record_into(minari, staging: Path, env_id: str, env_kwargs: dict, policy: str, episodes: int, noise: float,
-                 seed: int, ds_id: str, ref_episodes: int, progress: bool) -> dict:
+                 seed: int, ds_id: str, ref_episodes: int, progress: bool, allow_env_mismatch: bool = False) -> dict:
     import functools
     import warnings
 
     from tqdm.auto import tqdm
 
-    from arm6r_gym.agents.evaluate import Interrupted, SignalStop
+    from arm6r_gym.agents.evaluate import Interrupted, SignalStop, load_policy
     from arm6r_gym.envs.make import make_env
 
     t0 = time.perf_counter()
@@ -361,21 +390,27 @@ def _record_into(minari, staging: Path, env_id: str, env_kwargs: dict, policy: s
     done_episodes = 0
     with SignalStop(mode="raise") as stop, _minari_root(staging):
         try:
+            stop.check()
             ref_env = make_env(env_id, **env_kwargs)
+            # a model is checked against the env (id, arm, spaces) before any episode runs
+            model = None if policy in ("planner", "random") else \
+                load_policy(policy, ref_env, env_id=env_id, allow_env_mismatch=allow_env_mismatch)
             schema = _probe_schema(ref_env)
-            ref_min = _reference_score(ref_env, _Actor("random", ref_env, env_id, 0.0), ref_episodes)
-            ref_max = _reference_score(ref_env, _Actor("planner", ref_env, env_id, 0.0), ref_episodes)
+            ref_min = _reference_score(ref_env, _Actor("random", ref_env, env_id, 0.0), ref_episodes, stop)
+            ref_max = _reference_score(ref_env, _Actor("planner", ref_env, env_id, 0.0), ref_episodes, stop)
             env = make_env(env_id, **env_kwargs)
             collector = minari.DataCollector(env, step_data_callback=functools.partial(InfoView, schema),
                                              record_infos=True)
-            actor = _Actor(policy, collector, env_id, noise)
+            actor = _Actor(policy, collector, env_id, noise, model=model)
             returns, successes, steps = [], [], 0
             for k in tqdm(range(episodes), desc=f"dataset {ds_id}", disable=not progress, unit="ep"):
+                stop.check()
                 total, n, info = _episode(collector, actor, seed + k)
                 steps += n
                 returns.append(total)
                 successes.append(bool(info.get("is_success", False)))
                 done_episodes += 1
+            stop.check()
             description = _description(policy, noise, episodes, seed)
             with warnings.catch_warnings():
                 # nothing to give for these: a local recording, no e-mail, no published code link
@@ -385,6 +420,7 @@ def _record_into(minari, staging: Path, env_id: str, env_kwargs: dict, policy: s
                     author="arm6r-gym (arm6r dataset)", description=description,
                     ref_min_score=ref_min, ref_max_score=ref_max, num_episodes_average_score=ref_episodes,
                     requirements=[f"arm6r-gym>={_version()}"])
+            stop.check()
         except KeyboardInterrupt:
             if stop.signum is None:
                 raise

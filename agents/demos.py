@@ -7,9 +7,12 @@ recorder records into a temporary dataset first: one recorder for the datasets a
 
 from __future__ import annotations
 
+import signal
+
 import numpy as np
 
-__all__ = ["DEMO_REF_EPISODES", "add_dataset_demonstrations", "add_demonstrations", "check_dataset_env"]
+__all__ = ["DEMO_REF_EPISODES", "add_dataset_demonstrations", "add_demonstrations", "check_dataset_env",
+           "check_dataset_source"]
 
 #: The reference scores a dataset stores (random actions, the planner) are of no use to the
 #: demos' temporary one: it measures them on one episode each, the fewest the recorder takes.
@@ -28,15 +31,22 @@ def add_demonstrations(model, env, episodes: int, env_id: str, env_kwargs: dict 
     import tempfile
 
     from arm6r_gym.agents.dataset import import_minari, record_dataset
+    from arm6r_gym.agents.evaluate import Interrupted
 
     try:
         import_minari(recording=True)
     except ImportError as err:
         raise ImportError(f"demos: {episodes} records the planner's episodes with Minari's recorder: {err}") from None
     with tempfile.TemporaryDirectory(prefix="arm6r-demos-") as root:
-        summary = record_dataset(env_id, "planner", episodes, out=root, seed=seed, name="demos",
-                                 ref_episodes=DEMO_REF_EPISODES, progress=progress, env_kwargs=env_kwargs,
-                                 command=f"arm6r train (demos: {episodes})")
+        try:
+            summary = record_dataset(env_id, "planner", episodes, out=root, seed=seed, name="demos",
+                                     ref_episodes=DEMO_REF_EPISODES, progress=progress, env_kwargs=env_kwargs,
+                                     command=f"arm6r train (demos: {episodes})")
+        except Interrupted as stopped:           # said as the training it is, not as a dataset
+            raise Interrupted(stopped.signum, f"interrupted by {signal.Signals(stopped.signum).name} while "
+                                              f"recording the planner's demonstrations (demos: {episodes}), before "
+                                              "training started; nothing to save; run the same command again"
+                              ) from None
         return add_dataset_demonstrations(model, env, summary["path"], env_id, env_kwargs)
 
 
@@ -78,6 +88,18 @@ def check_dataset_env(dataset, env_id: str, env_kwargs: dict | None = None, env=
         if env is not None and not spaces_compatible(getattr(dataset, space), getattr(env, space)):
             raise ValueError(f"dataset {name}: its {space} {getattr(dataset, space)} does not match the training "
                              f"env's {getattr(env, space)}")
+
+
+def check_dataset_source(source: str | None, env_id: str, env_kwargs: dict | None = None) -> None:
+    """``demos_dataset``'s check before a run starts: ValueError unless the Minari dataset
+    ``source`` (a folder or an id) was recorded on ``env_id`` with ``env_kwargs``
+    (:func:`check_dataset_env`; the spaces are checked against the training env later). None
+    passes."""
+    if source is None:
+        return
+    from arm6r_gym.agents.dataset import open_dataset
+
+    check_dataset_env(open_dataset(source), env_id, env_kwargs)
 
 
 def add_dataset_demonstrations(model, env, source: str, env_id: str, env_kwargs: dict | None = None) -> dict:

@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
+from arm6r_gym import interrupts
 from arm6r_gym.checks import integer
 from arm6r_gym.envs.make import check_env_id, make_env
 from arm6r_gym.files import atomic_path, atomic_write_text
@@ -55,23 +56,33 @@ class Interrupted(Exception):
 
 
 class SignalStop:
-    """SIGINT and SIGTERM as a request to stop, for the ``with`` block (main thread only;
-    elsewhere, and for a signal ignored when the block starts, nothing changes). The first
-    signal's number is :attr:`signum`; what a signal does depends on :attr:`mode`:
+    """SIGINT and SIGTERM as a request to stop, for the ``with`` block (handled in the main
+    thread; elsewhere, and for a signal ignored when the block starts, only a stop requested
+    through :func:`arm6r_gym.interrupts.request` reaches it). The first signal's number is
+    :attr:`signum`; what a signal does depends on :attr:`mode`:
 
     * ``"flag"``: the first only sets :attr:`signum`, for the work to stop at its next step;
       a second raises KeyboardInterrupt at once (the user insists);
-    * ``"raise"``: KeyboardInterrupt at once;
+    * ``"raise"``: KeyboardInterrupt at once (after the running import, if one runs: see
+      :mod:`arm6r_gym.interrupts`); the work calls :meth:`check` where it begins, and where a
+      stop requested from another thread should take effect;
     * ``"hold"``: nothing but :attr:`signum` (while files are being saved).
 
-    The previous handlers come back when the block ends."""
+    A signal that arrived before the block (while the command started, or swallowed by a
+    library) is the block's from the start; the block's own goes to the block around it. The
+    previous handlers come back when the block ends."""
 
     def __init__(self, mode: str = "flag"):
         self.signum: int | None = None
         self.mode = mode
         self._previous: dict = {}
+        self._scope = None
 
     def __enter__(self) -> SignalStop:
+        self._scope = interrupts.scope()
+        self._scope.__enter__()
+        interrupts.entered(self)
+        self.signum = self.signum or interrupts.take()
         if threading.current_thread() is threading.main_thread():
             for signum in (signal.SIGINT, signal.SIGTERM):
                 if signal.getsignal(signum) is not signal.SIG_IGN:
@@ -82,12 +93,30 @@ class SignalStop:
         for signum, handler in self._previous.items():
             signal.signal(signum, handler)
         self._previous.clear()
+        interrupts.left(self)
+        scope, self._scope = self._scope, None
+        scope.__exit__(*exc)
 
     def _handle(self, signum, frame) -> None:
+        retry = interrupts.retried()             # a signal held back by an import, offered again
+        interrupts.note(signum)
         first = self.signum is None
         if first:
             self.signum = signum
-        if self.mode == "raise" or (self.mode == "flag" and not first):
+        if self.mode == "raise" or (self.mode == "flag" and not first and not retry):
+            interrupts.interrupt(signum, frame, retry)
+        elif retry:
+            interrupts.take()                    # this block has it now: no more offers
+
+    def request(self, signum: int) -> None:
+        """A stop asked for from another thread (a sweep's trial): as a first signal, except
+        that it never raises: a ``"raise"`` block stops at its next :meth:`check`."""
+        if self.signum is None:
+            self.signum = signum
+
+    def check(self) -> None:
+        """KeyboardInterrupt if a signal came (or a stop was requested) and the block raises."""
+        if self.signum and self.mode == "raise":
             raise KeyboardInterrupt
 
     @property
@@ -153,8 +182,10 @@ class RandomPolicy:
 
 def load_policy(spec: str, env, seed: int = 0, env_id: str | None = None, allow_env_mismatch: bool = False):
     """``"planner"``, ``"random"`` or a path to an SB3 ``.zip``; checks spaces against ``env``
-    and, where the zip records the env id it was trained on (``arm6r train`` records it), that
-    id against ``env_id`` (ValueError naming both, unless ``allow_env_mismatch``)."""
+    and, where ``env_id`` is given and the zip records what it was trained on (``arm6r train``
+    records it, the published models carry it: :mod:`~arm6r_gym.agents.trained_on`), its env
+    id, arm and space options against ``env_id`` and ``env`` (ValueError naming both, unless
+    ``allow_env_mismatch``)."""
     if spec == "planner":
         from arm6r_gym.agents.planner import PlannerPolicy
 
@@ -176,10 +207,12 @@ def load_policy(spec: str, env, seed: int = 0, env_id: str | None = None, allow_
         saved = data.get(name)
         if saved is not None and not spaces_compatible(saved, getattr(env, name)):
             raise ValueError(f"{path}: model {name} {saved} does not match the env's {getattr(env, name)}")
-    trained_on = data.get("env_id")
-    if env_id is not None and isinstance(trained_on, str) and trained_on != env_id and not allow_env_mismatch:
-        raise ValueError(f"{path} was trained on {trained_on}, not {env_id}: evaluate it with --env {trained_on}, "
-                         "or pass --allow-env-mismatch to run it there anyway")
+    if env_id is not None and not allow_env_mismatch:
+        from arm6r_gym.agents.trained_on import mismatch
+
+        problem = mismatch(data, env, env_id)
+        if problem:
+            raise ValueError(f"{path} {problem}, or pass --allow-env-mismatch to run it there anyway")
     return _load_any(path)
 
 
@@ -268,7 +301,7 @@ def evaluate(env_id: str, policy: str = "planner", episodes: int = 100, seed: in
         raise ValueError(f"--env-kwargs render_mode {user_kwargs['render_mode']!r} contradicts --video "
                          "(which records 'rgb_array' frames): drop one of them")
     kwargs = {"timing_info": True, **user_kwargs, "interpolation": interpolation}
-    ran_with = {"seed": seed, "interpolation": interpolation, "env_kwargs": user_kwargs}
+    ran_with = {"seed": seed, "interpolation": interpolation, **_recorded_kwargs(user_kwargs)}
     if n_envs > 1:
         env = make_env(env_id, **kwargs)
         pol = load_policy(policy, env, seed, env_id=env_id, allow_env_mismatch=allow_env_mismatch)
@@ -315,7 +348,29 @@ def evaluate(env_id: str, policy: str = "planner", episodes: int = 100, seed: in
             _write_video(video, frames, fps=int(round(1.0 / kwargs.get("control_period", 0.05))))
         except OSError as err:
             raise VideoWriteError(str(err), report) from None
+        except KeyboardInterrupt:                      # a signal while it was written: no video, the results stand
+            if not interrupts.arrived():
+                raise
+            name = signal.Signals(interrupts.arrived()).name
+            raise VideoWriteError(f"interrupted by {name} while writing {video}: no video written; the results "
+                                  "above are complete", report) from None
     return report
+
+
+def _recorded_kwargs(env_kwargs: dict) -> dict:
+    """``{"env_kwargs": ...}`` as the report records them: a randomize file as the factor ranges
+    it held (what ran, which ``gym.make`` takes back as they are), and the file's absolute path
+    beside them (``randomize_file``)."""
+    spec = env_kwargs.get("randomize")
+    if not isinstance(spec, (str, Path)):
+        return {"env_kwargs": env_kwargs}
+    from arm6r_gym.envs.randomize import PRESETS, Randomization
+
+    if str(spec) in PRESETS:
+        return {"env_kwargs": env_kwargs}
+    ranges = {name: [low, high] for name, (low, high) in Randomization(spec).ranges.items()}
+    return {"env_kwargs": {**env_kwargs, "randomize": ranges},
+            "randomize_file": str(Path(spec).expanduser().absolute())}
 
 
 def _interpolation(flag: str | None, env_kwargs: dict) -> str:

@@ -23,9 +23,9 @@ from arm6r_gym.yamlfile import load_yaml, short
 if TYPE_CHECKING:
     from arm6r_gym.agents.train import TrainArgs
 
-__all__ = ["ALGOS", "BUDGET_KEYS", "JAX_ALGOS", "TORCH_ALGOS", "TRAINER_KEYS", "algo_class", "algo_kwargs",
-           "check_hyperparams", "check_max_minutes", "load_hyperparams", "one_xla_thread", "parse_overrides",
-           "resolve_hyperparams"]
+__all__ = ["ALGOS", "BUDGET_KEYS", "JAX_ALGOS", "OFF_POLICY_ALGOS", "TORCH_ALGOS", "TRAINER_KEYS", "algo_class",
+           "algo_kwargs", "check_hyperparams", "check_max_minutes", "load_hyperparams", "one_xla_thread",
+           "parse_overrides", "resolve_hyperparams"]
 
 #: Stable-Baselines3's algorithms (and sb3-contrib's TQC), on torch
 TORCH_ALGOS = ("ppo", "sac", "td3", "tqc")
@@ -33,6 +33,9 @@ TORCH_ALGOS = ("ppo", "sac", "td3", "tqc")
 #: function), behind the ``jax`` extra: the name here, the class in :mod:`sbx`
 JAX_ALGOS = {"sbx_sac": "SAC", "sbx_tqc": "TQC", "sbx_crossq": "CrossQ"}
 ALGOS = TORCH_ALGOS + tuple(JAX_ALGOS)
+#: The algorithms with a replay buffer (what demonstrations fill): all but PPO
+OFF_POLICY_ALGOS = tuple(a for a in ALGOS if a != "ppo")
+_OFF_POLICY_TEXT = ", ".join(OFF_POLICY_ALGOS[:-1]) + f" or {OFF_POLICY_ALGOS[-1]}"
 #: The SBX algorithms take SAC's entries (``configs/train/sac.yml``: the same keywords), less the
 #: keys an algorithm has no use for (CrossQ has no target network, so no ``tau``).
 _SAC_ENTRIES_WITHOUT = {"sbx_sac": (), "sbx_tqc": (), "sbx_crossq": ("tau",)}
@@ -177,15 +180,18 @@ def resolve_hyperparams(args: TrainArgs, cls, run: Path) -> dict:
         hp["n_timesteps"] = args.timesteps
     if args.max_minutes is not None:
         hp["max_minutes"] = check_max_minutes("--max-minutes", args.max_minutes)
-    integer(f"{source}: n_timesteps", hp.get("n_timesteps"), 1)
-    check_max_minutes("--hp max_minutes" if "max_minutes" in overrides else f"{source}: max_minutes",
-                      hp.get("max_minutes"))
+    def where(key: str) -> str:                       # the value's own source: --hp, or the file
+        return f"--hp {key}" if key in overrides else f"{source}: {key}"
+
+    integer(where("n_timesteps"), hp.get("n_timesteps"), 1)
+    check_max_minutes(where("max_minutes"), hp.get("max_minutes"))
     if not isinstance(hp.get("env_kwargs", {}), dict):
-        raise ValueError(f"{source}: env_kwargs must be a mapping, got {short(hp.get('env_kwargs'))}")
-    demos = integer(f"{source}: demos", hp.get("demos", 0), 0, 10_000)
-    if demos and args.algo == "ppo":
-        raise ValueError(f"{source}: demos fill a replay buffer: they need sac, td3 or tqc, not ppo")
-    _check_demos_dataset(hp.get("demos_dataset"), args.algo, source)
+        raise ValueError(f"{where('env_kwargs')} must be a mapping, got {short(hp.get('env_kwargs'))}")
+    demos = integer(where("demos"), hp.get("demos", 0), 0, 10_000)
+    if demos and args.algo not in OFF_POLICY_ALGOS:
+        raise ValueError(f"{where('demos')} {demos}: demos fill a replay buffer: they need {_OFF_POLICY_TEXT}, "
+                         f"not {args.algo}")
+    _check_demos_dataset(hp.get("demos_dataset"), args.algo, "--hp" if "demos_dataset" in overrides else source)
     return hp
 
 
@@ -196,8 +202,8 @@ def _check_demos_dataset(dataset, algo: str, source: str) -> None:
     if not isinstance(dataset, str) or not dataset.strip():
         raise ValueError(f"{source}: demos_dataset must be a Minari dataset folder or id (a string), "
                          f"got {short(dataset)}")
-    if algo == "ppo":
-        raise ValueError(f"{source}: demos_dataset fills a replay buffer: it needs sac, td3 or tqc, not ppo")
+    if algo not in OFF_POLICY_ALGOS:
+        raise ValueError(f"{source}: demos_dataset fills a replay buffer: it needs {_OFF_POLICY_TEXT}, not {algo}")
 
 
 def algo_kwargs(hp: dict, env, algo: str) -> dict:

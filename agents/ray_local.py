@@ -43,10 +43,15 @@ def init_ray(address: str | None, num_cpus: int):
         raise RuntimeError(f"Ray was imported before the sweep could keep it on {LOOPBACK}: an embedded instance "
                            f"would listen on {ray.util.get_node_ip_address()}; set "
                            "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER=0 in the environment")
+    from arm6r_gym.agents.evaluate import children_ignore_sigint
+
     watchdog = start_watchdog()
     try:
-        ray.init(address="local", num_cpus=num_cpus, include_dashboard=False, _node_ip_address=LOOPBACK,
-                 log_to_driver=False, configure_logging=False)
+        # Ray's processes (GCS, raylet, the trials' workers) never see SIGINT: a Ctrl-C, which the
+        # terminal sends to the whole job, reaches the driver alone, which lets the trials save first
+        with children_ignore_sigint():
+            ray.init(address="local", num_cpus=num_cpus, include_dashboard=False, _node_ip_address=LOOPBACK,
+                     log_to_driver=False, configure_logging=False)
     except BaseException:
         stop_watchdog(watchdog)
         raise

@@ -31,6 +31,7 @@ import dataclasses
 import json
 import shlex
 import sys
+import warnings
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -227,7 +228,11 @@ def load_checkpoint(cls, run: Path, env, args: TrainArgs):
                       f"updates wait until step {model.learning_starts}", file=sys.stderr)
             else:
                 try:
-                    model.load_replay_buffer(buffer)
+                    with warnings.catch_warnings():
+                        # HER's buffer cuts the episode the checkpoint was saved in, which the resume
+                        # does not continue (its envs start new ones): that is right, not a warning
+                        warnings.filterwarnings("ignore", message="The last trajectory in the replay buffer")
+                        model.load_replay_buffer(buffer)
                 except Exception as err:  # noqa: BLE001
                     print(f"arm6r train: warning: replay buffer {buffer.name} is damaged "
                           f"({type(err).__name__}); trying the previous checkpoint", file=sys.stderr)

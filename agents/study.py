@@ -70,10 +70,12 @@ def aggregate(out: str | Path, spec: SweepSpec) -> dict:
     (``complete`` says whether the trial finished), the final success so far of those that
     did not (``incomplete_seeds``, not in the mean), and any trial errors; at the top,
     ``complete`` and the ``failed_trials`` (with their errors) and ``interrupted_trials``
-    (neither finished nor failed: stopped by a signal or a kill, or not run yet)."""
+    (neither finished nor failed: stopped by a signal or a kill, or not run yet), and the
+    ``unevaluated_trials`` (finished without a single evaluation, so with no success figure:
+    the study is then not ``complete`` either)."""
     out = Path(out)
     errors = json.loads((out / "errors.json").read_text()) if (out / "errors.json").exists() else {}
-    configs, failed, interrupted = [], {}, []
+    configs, failed, interrupted, unevaluated = [], {}, [], []
     for env, algo in itertools.product(spec.envs, spec.algos):
         per_seed = {}
         for seed in spec.seeds_of(env):
@@ -87,6 +89,9 @@ def aggregate(out: str | Path, spec: SweepSpec) -> dict:
                     summary["error"] = failed[trial.name] = errors[trial.name]
                 else:
                     interrupted.append(trial.name)
+            elif summary.get("final_success") is None:   # finished, but never evaluated: no figure to give
+                summary["error"] = "finished without an evaluation (eval_freq above its steps)"
+                unevaluated.append(trial.name)
             differs = _config_differences(run, spec)
             if differs:
                 summary["config_differs_from_spec"] = differs
@@ -108,8 +113,9 @@ def aggregate(out: str | Path, spec: SweepSpec) -> dict:
             "seeds_whose_config_differs_from_spec": [k for k, v in per_seed.items()
                                                      if "config_differs_from_spec" in v],
         })
-    return {"spec": vars(spec), "complete": not failed and not interrupted, "failed_trials": failed,
-            "interrupted_trials": interrupted, "configurations": configs}
+    return {"spec": vars(spec), "complete": not failed and not interrupted and not unevaluated,
+            "failed_trials": failed, "interrupted_trials": interrupted, "unevaluated_trials": unevaluated,
+            "configurations": configs}
 
 
 def format_study(study: dict) -> str:
@@ -132,7 +138,10 @@ def format_study(study: dict) -> str:
         seeds = f"{len(c['seeds']) - len(unfinished)} of {len(c['seeds'])}" if unfinished else f"{len(c['seeds'])}"
         rows.append(f"| {c['algo']} {c['env_id']} | {seeds} | {mean}{ci_text} | {d90} | {w90} | {ik} | "
                     f"{errors} |")
-    if not study.get("complete", True):
+    if study.get("unevaluated_trials"):
+        rows += ["", f"No evaluation: {', '.join(study['unevaluated_trials'])} finished without one, so with no "
+                     "success figure (the first evaluation comes at eval_freq steps)."]
+    if study.get("failed_trials") or study.get("interrupted_trials"):
         by = f" (stopped by {study['interrupted_by']})" if study.get("interrupted_by") else ""
         rows += ["", f"Incomplete{by}: failed {', '.join(study['failed_trials']) or 'none'}; not finished "
                      f"{', '.join(study['interrupted_trials']) or 'none'} (not in the means; --resume continues "

@@ -25,7 +25,11 @@ they reached ``timesteps`` or used their ``max_minutes``) and resumes the others
 checkpoints (their evaluations after that checkpoint are dropped first, so the re-run's
 curve holds each timestep once); it refuses a spec that differs from the sweep's own
 ``spec.yml`` unless ``force_spec``. A trial that fails is reported with its error; the
-others go on. SIGINT or SIGTERM stops the trials (resumable) and still writes the study.
+others go on. SIGINT or SIGTERM stops the trials, each saving its model and a checkpoint at
+its current step as ``arm6r train`` does (the driver tells them through the stop file
+:data:`STOP_FILE`, since a signal never reaches the thread a Ray trial trains in; a second
+signal, or trials still running :data:`GRACE_S` later, stops them at once, at their last
+checkpoints), and still writes the study.
 Afterwards ``DIR/study.json`` and ``DIR/study.md`` aggregate the run folders (see
 :func:`~arm6r_gym.agents.study.aggregate`); ``study["complete"]`` says whether every trial finished.
 
@@ -36,6 +40,7 @@ process (:func:`~arm6r_gym.agents.ray_local.watch_driver`) when the driver is ki
 
 from __future__ import annotations
 
+import _thread
 import contextlib
 import json
 import os
@@ -47,6 +52,7 @@ from pathlib import Path
 
 import numpy as np
 
+from arm6r_gym import interrupts
 from arm6r_gym.agents.ray_local import init_ray, stop_watchdog
 from arm6r_gym.agents.study import aggregate, format_study
 from arm6r_gym.agents.sweep_spec import (
@@ -61,7 +67,14 @@ from arm6r_gym.agents.sweep_spec import (
 from arm6r_gym.files import atomic_write_text
 from arm6r_gym.yamlfile import short
 
-__all__ = ["run_sweep"]
+__all__ = ["GRACE_S", "STOP_FILE", "run_sweep"]
+
+#: The file in the sweep folder by which the driver asks its trials to stop (it holds the
+#: signal's name): each running trial saves at its current step and ends, one not started
+#: yet does not start.
+STOP_FILE = ".stop"
+#: How long the driver waits for its trials to save and end after a signal, s.
+GRACE_S = 120.0
 
 def _check_spec(spec_path, spec: SweepSpec, out: Path, force_spec: bool) -> Path | None:
     """Refuse (ValueError) a spec that differs from the sweep's own ``spec.yml`` unless
@@ -122,6 +135,9 @@ def _run_trial(config: dict) -> None:
     if state == "done":
         tune.report({"timesteps": spec.timesteps, "skipped": 1})
         return
+    if (out / STOP_FILE).exists():                  # the sweep is stopping: not started
+        tune.report({"timesteps": 0, "skipped": 1, "stopped": 1})
+        return
     if state == "new" and run.exists():
         from arm6r_gym.files import remove_run_folder
 
@@ -131,21 +147,60 @@ def _run_trial(config: dict) -> None:
         from arm6r_gym.agents.callbacks import checkpoint_steps, list_checkpoints
 
         _drop_evaluations_after(run, checkpoint_steps(list_checkpoints(run / "checkpoints")[-1]))
-    train(trial_args(trial, spec, out, resume=state == "partial"), argv=["arm6r", "sweep", trial.name])
-    summary = json.loads((run / "summary.json").read_text())
-    tune.report({"timesteps": summary["timesteps"], "skipped": 0})
+    from arm6r_gym.agents.evaluate import Interrupted
+
+    stopped = 0
+    with interrupts.scope(), _stop_requests(out / STOP_FILE):
+        try:
+            train(trial_args(trial, spec, out, resume=state == "partial"), argv=["arm6r", "sweep", trial.name])
+        except Interrupted as stop:                 # saved at its current step (or had nothing to save)
+            print(f"arm6r sweep: {trial.name}: {stop}", file=sys.stderr, flush=True)
+            stopped = 1
+    summary = json.loads((run / "summary.json").read_text()) if (run / "summary.json").exists() else {}
+    tune.report({"timesteps": summary.get("timesteps", 0), "skipped": 0, "stopped": stopped})
+
+
+@contextlib.contextmanager
+def _stop_requests(stop_file: Path, period_s: float = 0.2):
+    """While a trial trains: once the driver writes ``stop_file``, the trial's ``train`` stops
+    as a signal would stop it (:func:`arm6r_gym.interrupts.request`), saving at its current step."""
+    done = threading.Event()
+
+    def watch() -> None:
+        while not done.wait(period_s):
+            if stop_file.exists():
+                try:
+                    name = stop_file.read_text().strip()
+                except OSError:
+                    name = ""
+                interrupts.request(signal.Signals.__members__.get(name, signal.SIGTERM))
+                return
+
+    watcher = threading.Thread(target=watch, name="arm6r-sweep-stop", daemon=True)
+    watcher.start()
+    try:
+        yield
+    finally:
+        done.set()
+        watcher.join(5)
 
 
 # ------------------------------------------------------------------------ Ray, signals, teardown
 
 class _Signals:
-    """SIGINT and SIGTERM while a sweep runs: the first one raises KeyboardInterrupt in the
-    driver, which shuts Ray down (its trials stop where they are, resumable from their
-    checkpoints) and writes the study; the signal is remembered for the exit code."""
+    """SIGINT and SIGTERM while a sweep runs. While trials run (:attr:`stop_file` set), the
+    first one writes the stop file: each trial saves at its current step and ends, then the
+    driver shuts Ray down and writes the study; a second one, or trials still running
+    :data:`GRACE_S` later, raises KeyboardInterrupt in the driver, which shuts Ray down at once
+    (the trials keep their last checkpoints). Before the trials start, the first one raises.
+    The signal is remembered for the exit code."""
 
     def __init__(self):
         self.signum: int | None = None
         self.previous: dict = {}
+        self.stop_file: Path | None = None
+        self.hurried = False
+        self.late = False
 
     def __enter__(self):
         return self.install()
@@ -165,12 +220,40 @@ class _Signals:
         return False
 
     def handle(self, signum, frame) -> None:
-        if self.signum is not None:
+        retry = interrupts.retried()
+        interrupts.note(signum)
+        name = signal.Signals(signum).name
+        if retry:                                    # one an import held back, offered again
+            interrupts.interrupt(signum, frame, retry)
+            return
+        if self.signum is None:
+            self.signum = signum
+            if self.stop_file is not None:
+                atomic_write_text(self.stop_file, f"{name}\n")
+                print(f"arm6r sweep: {name}: stopping the trials: each saves its model and a checkpoint at its "
+                      "current step (a second signal stops them at once, at their last checkpoints); the study is "
+                      "still written; --resume continues them", file=sys.stderr, flush=True)
+                timer = threading.Timer(GRACE_S, self.too_late)
+                timer.daemon = True
+                timer.start()
+                return
+            print(f"arm6r sweep: {name}: stopping the trials (the study is still written; --resume continues "
+                  "them)", file=sys.stderr, flush=True)
+            interrupts.interrupt(signum, frame)      # after the running import, if one runs
+            return
+        if self.hurried or self.stop_file is None:
             return                                   # already on the way out
-        self.signum = signum
-        print(f"arm6r sweep: {signal.Signals(signum).name}: stopping the trials (the study is still written; "
-              f"--resume continues them)", file=sys.stderr, flush=True)
-        raise KeyboardInterrupt
+        self.hurried = True
+        why = f"the trials did not stop within {GRACE_S:g} s" if self.late else f"{name} again"
+        print(f"arm6r sweep: {why}: stopping them at once (each keeps its last checkpoint)", file=sys.stderr,
+              flush=True)
+        interrupts.interrupt(signum, frame)
+
+    def too_late(self) -> None:
+        """The grace period is over (a timer's thread): stop at once, as a second signal would."""
+        if self.stop_file is not None and not self.hurried:
+            self.late = True
+            _thread.interrupt_main(self.signum)
 
 
 def run_sweep(spec_path: str | Path, out: str | Path, address: str | None = None, resume: bool = False,
@@ -199,6 +282,7 @@ def run_sweep(spec_path: str | Path, out: str | Path, address: str | None = None
     trials = spec.trials()
     todo = [t for t in trials if trial_state(out / "runs" / t.name, spec.timesteps, spec.max_minutes) != "done"]
     print(f"arm6r sweep: {len(trials)} trials, {len(trials) - len(todo)} already done", file=sys.stderr)
+    (out / STOP_FILE).unlink(missing_ok=True)          # a stopped sweep's request is not this run's
     t0 = time.perf_counter()
     with _Signals() as signals:
         try:
@@ -215,7 +299,11 @@ def _write_study(out: Path, spec: SweepSpec, wall_time_s: float, signum: int | N
     study["wall_time_s"] = wall_time_s
     atomic_write_text(out / "study.json", json.dumps(study, indent=2) + "\n")
     atomic_write_text(out / "study.md", format_study(study) + "\n")
-    if not study["complete"]:
+    if study.get("unevaluated_trials"):
+        print(f"arm6r sweep: no success figures for {len(study['unevaluated_trials'])} finished trials: they made no "
+              f"evaluation (the first comes at eval_freq steps; lower hp.eval_freq below timesteps "
+              f"{spec.timesteps}, or give them more time)", file=sys.stderr)
+    if study["failed_trials"] or study["interrupted_trials"]:
         print(f"arm6r sweep: incomplete: {len(study['failed_trials'])} trials failed, "
               f"{len(study['interrupted_trials'])} did not finish (--resume continues them)", file=sys.stderr)
     return study
@@ -234,7 +322,8 @@ def _tune(todo, spec, out, address, max_concurrent, signals: _Signals):
 
             def on_trial_complete(self, iteration, trials, trial, **info):
                 _Progress.done += 1
-                print(f"arm6r sweep: {_Progress.done}/{len(todo)} trials finished ({trial.config['trial']})",
+                how = "stopped by the signal" if (trial.last_result or {}).get("stopped") else "finished"
+                print(f"arm6r sweep: {_Progress.done}/{len(todo)} trials {how} ({trial.config['trial']})",
                       file=sys.stderr, flush=True)
 
             def on_trial_error(self, iteration, trials, trial, **info):
@@ -250,8 +339,12 @@ def _tune(todo, spec, out, address, max_concurrent, signals: _Signals):
                            run_config=tune.RunConfig(name="tune", storage_path=str((out / "ray").resolve()),
                                                      verbose=0, callbacks=[_Progress()],
                                                      failure_config=tune.FailureConfig(fail_fast=False)))
-        with contextlib.redirect_stdout(sys.stderr):           # Tune's tables are progress, not results
-            results = tuner.fit()
+        signals.stop_file = out / STOP_FILE                 # from here a signal lets the trials save first
+        try:
+            with contextlib.redirect_stdout(sys.stderr):       # Tune's tables are progress, not results
+                results = tuner.fit()
+        finally:
+            signals.stop_file = None
         for result in results:
             if result.error is not None:
                 name = Trial(**result.config["trial"]).name
@@ -263,6 +356,7 @@ def _tune(todo, spec, out, address, max_concurrent, signals: _Signals):
                 ray.shutdown()
         finally:
             stop_watchdog(watchdog)
+            (out / STOP_FILE).unlink(missing_ok=True)
             _record_errors(out, spec, todo, errors)
 
 

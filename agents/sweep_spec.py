@@ -125,6 +125,11 @@ def check_configurations(spec: SweepSpec, path: str | Path) -> None:
             hp = resolve_hyperparams(args, cls, Path(args.out))
         except ValueError as err:
             raise ValueError(f"{path}: {config}: {err}") from None
+        eval_freq = hp.get("eval_freq", 5000)
+        if isinstance(eval_freq, int) and eval_freq > spec.timesteps:
+            raise ValueError(f"{path}: {config}: eval_freq {eval_freq} is above timesteps {spec.timesteps}: its "
+                             "trials would finish without an evaluation, so the study would have no success "
+                             "figure; give hp.eval_freq at most timesteps")
         env_kwargs = {"interpolation": args.interpolation, **hp.get("env_kwargs", {})}
         try:
             make_env(env_id, **env_kwargs).close()

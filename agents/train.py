@@ -32,7 +32,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from arm6r_gym.agents.demos import add_demonstrations
+from arm6r_gym.agents.demos import add_demonstrations, check_dataset_source
 from arm6r_gym.agents.evaluate import Interrupted, SignalStop, check_seed, children_ignore_sigint
 from arm6r_gym.agents.hyperparams import (
     JAX_ALGOS,
@@ -55,6 +55,7 @@ from arm6r_gym.agents.run_folder import (
     truncate_logs,
     write_summary,
 )
+from arm6r_gym.agents.trained_on import describe_vec, record
 from arm6r_gym.envs.make import check_env_id
 from arm6r_gym.files import check_run_folder_removable, hold_lock
 
@@ -105,15 +106,24 @@ def train(args: TrainArgs, argv: list[str] | None = None) -> Path:
     if args.force and run.is_dir() and any(run.iterdir()):
         check_run_folder_removable(run)          # what --force may never remove, before even its lock
     argv = list(argv if argv is not None else sys.argv)
+    new_folder = not run.exists()
     with SignalStop(mode="raise") as stop:
         try:
+            stop.check()                         # a signal of the command's first moment
             with contextlib.ExitStack() as held:
                 try:
                     held.enter_context(hold_lock(run, "run folder"))
                 except OSError:                  # no lock there: say why the folder is refused, if it is
                     check_run_dir(args)
                     raise
-                return _train(args, argv, stop)
+                try:
+                    return _train(args, argv, stop)
+                except BaseException:
+                    # refused or stopped before it recorded anything (a demos_dataset of another env, a
+                    # signal during the demonstrations): the folder this call made goes again
+                    if new_folder and run.is_dir() and not any(run.iterdir()):
+                        run.rmdir()
+                    raise
         except KeyboardInterrupt:
             if stop.signum is None:
                 raise
@@ -162,6 +172,8 @@ def _train(given: TrainArgs, argv: list[str], stop: SignalStop) -> Path:
     hp = resolve_hyperparams(args, cls, run)
     env_kwargs = _env_kwargs(given.interpolation, args, hp)
     args = dataclasses.replace(args, interpolation=env_kwargs["interpolation"])
+    # another env's demos_dataset is refused before the run folder is made or a demonstration recorded
+    check_dataset_source(None if args.resume else hp.get("demos_dataset"), args.env, env_kwargs)
     run = prepare_run_dir(args)
     torch.set_num_threads(args.threads)
     n_envs = int(hp.get("n_envs", 1))
@@ -202,7 +214,9 @@ def _train(given: TrainArgs, argv: list[str], stop: SignalStop) -> Path:
                          if added["left_out"] else ""), file=sys.stderr)
         # the run's wall time: its budget and summary.json's
         clock = RunClock(spent if args.resume else demo.get("demo_time_s", 0.0))
-        model.env_id = args.env                         # saved in every zip: eval checks it
+        # env id, arm and space options, saved in every zip: eval and dataset check them
+        record(model, describe_vec(env, args.env, env_kwargs))
+        stop.check()                                    # a stop requested during the demonstrations
         record_call(run, args, hp, argv)
         stop.mode = "flag"                              # from here a signal saves the model
         progress = None

@@ -3,17 +3,21 @@
 Every subcommand is a function ``cmd_<name>(args) -> int`` that tests can call directly;
 ``main(argv)`` parses and dispatches. Seeds are in [0, 2**32 - 1] everywhere; a command that
 writes holds its output's lock while it runs (:func:`arm6r_gym.files.hold_lock`); ``train``
-and ``eval`` stop on SIGINT or SIGTERM after saving what they did, and exit 130 or 143.
+and ``eval`` stop on SIGINT or SIGTERM after saving what they did, and exit 130 or 143. The
+handlers are installed before anything heavy loads (:mod:`arm6r_gym.interrupts`): a signal in
+a command's first second (while JAX, torch or Minari import) stops it as one later does, with
+one line and 130 or 143, never a traceback, a lost Ctrl-C or an output written as if complete.
 """
 
 from __future__ import annotations
 
 import argparse
 import contextlib
+import io
+import signal
 import sys
 
-from arm6r_gym import __version__
-from arm6r_gym.agents.hyperparams import ALGOS
+from arm6r_gym import __version__, interrupts
 
 __all__ = ["build_parser", "main"]
 
@@ -74,7 +78,8 @@ def cmd_dataset(args: argparse.Namespace) -> int:
     try:
         s = record_dataset(args.env, policy=args.policy, episodes=args.episodes, out=args.out, noise=args.noise,
                            seed=args.seed, force=args.force, name=args.name, ref_episodes=args.ref_episodes,
-                           progress=not args.no_progress, command=" ".join(["arm6r", *sys.argv[1:]]))
+                           progress=not args.no_progress, command=" ".join(["arm6r", *sys.argv[1:]]),
+                           allow_env_mismatch=args.allow_env_mismatch)
     except Interrupted as stopped:
         print(f"arm6r dataset: {stopped}", file=sys.stderr)
         return stopped.exit_code
@@ -105,6 +110,12 @@ def _locks(*paths: str | None) -> contextlib.ExitStack:
         return stack.pop_all()
 
 
+def _positive(option: str, value: int) -> int:
+    from arm6r_gym.checks import integer
+
+    return integer(option, value, 1)
+
+
 def _seed(value: int) -> int:
     from arm6r_gym.agents.evaluate import check_seed
 
@@ -117,8 +128,10 @@ def _mapping(option: str, text: str | None) -> dict:
         return {}
     import yaml
 
+    from arm6r_gym.yamlfile import parse_yaml
+
     try:
-        value = yaml.safe_load(text)
+        value = parse_yaml(text)                 # 1e-3 a number, as in --hp and the YAML files
     except yaml.YAMLError as err:
         raise ValueError(f"{option}: not YAML/JSON: {str(err).splitlines()[0]}") from None
     if not isinstance(value, dict):
@@ -127,9 +140,14 @@ def _mapping(option: str, text: str | None) -> dict:
 
 
 def cmd_eval(args: argparse.Namespace) -> int:
-    import signal
-
-    from arm6r_gym.agents.evaluate import Interrupted, VideoWriteError, evaluate, format_report, write_json
+    from arm6r_gym.agents.evaluate import (
+        Interrupted,
+        SignalStop,
+        VideoWriteError,
+        evaluate,
+        format_report,
+        write_json,
+    )
     from arm6r_gym.files import check_output
 
     def check_outputs():
@@ -139,6 +157,8 @@ def cmd_eval(args: argparse.Namespace) -> int:
             check_output(args.video, args.force, (".gif", ".mp4"))
 
     seed = _seed(args.seed)
+    _positive("--episodes", args.episodes)
+    _positive("--n-envs", args.n_envs)
     env_kwargs = _mapping("--env-kwargs", args.env_kwargs) or {}
     if args.randomize is not None:
         if "randomize" in env_kwargs:
@@ -163,15 +183,23 @@ def cmd_eval(args: argparse.Namespace) -> int:
             return stopped.exit_code
         except VideoWriteError as err:               # the results first, then the one line
             report, video_error = err.report, err
-        print(format_report(report))
-        if args.json:
-            write_json(report, args.json)
+        with SignalStop(mode="hold") as late:        # the table and the JSON are written whole
+            print(format_report(report))
+            if args.json:
+                write_json(report, args.json)
     if video_error is not None:
+        if interrupts.arrived():                     # stopped while the video was written
+            print(f"arm6r eval: {video_error}", file=sys.stderr)
+            return 128 + interrupts.arrived()
         raise OSError(str(video_error))
     if report.get("interrupted"):
         print(f"arm6r eval: interrupted by {report['interrupted']} after {report['episodes']} of "
               f"{report['episodes_requested']} episodes; the table covers those", file=sys.stderr)
         return 128 + signal.Signals[report["interrupted"]].value
+    if late.signum:
+        print(f"arm6r eval: interrupted by {late.name} as the results were written; they are complete "
+              f"({report['episodes']} episodes)", file=sys.stderr)
+        return 128 + late.signum
     return 0
 
 
@@ -256,8 +284,6 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     print(json.dumps({"study": f"{args.out}/study.json", "wall_time_s": round(study["wall_time_s"], 1),
                       "complete": study["complete"]}))
     if study["interrupted_by"]:                   # the shell's code for death by that signal: 130, 143
-        import signal
-
         return 128 + signal.Signals[study["interrupted_by"]].value
     return 0 if study["complete"] else 1          # a trial failed or did not finish
 
@@ -318,6 +344,7 @@ def _nonnegative_int(text: str) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from arm6r_gym.agents.hyperparams import ALGOS
     from arm6r_gym.envs import registry  # the task names; imports no Gymnasium
 
     parser = argparse.ArgumentParser(
@@ -392,7 +419,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="gym.make keywords as a YAML/JSON mapping, e.g. "
                         "'{action_mode_kwargs: {unreachable: stay}}'")
     p.add_argument("--allow-env-mismatch", action="store_true",
-                   help="evaluate a model zip on another env id than the one it records it was trained on")
+                   help="evaluate a model zip on another env id, arm or space options than those it records it "
+                        "was trained on")
     p.add_argument("--randomize", default=None, metavar="PRESET|FILE",
                    help="domain randomization: none, mild, strong, or a YAML file of factor ranges")
     p.add_argument("--force", action="store_true", help="overwrite existing --json/--video files")
@@ -419,6 +447,9 @@ def build_parser() -> argparse.ArgumentParser:
                                                 "or model-<stem>)")
     p.add_argument("--ref-episodes", type=int, default=100, metavar="N",
                    help="episodes of random actions and of the planner that give the reference min/max scores")
+    p.add_argument("--allow-env-mismatch", action="store_true",
+                   help="record a model zip on another env id, arm or space options than those it records it "
+                        "was trained on")
     p.add_argument("--force", action="store_true", help="replace an existing dataset (only one arm6r dataset made)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_dataset)
@@ -493,15 +524,50 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: What a command a signal stopped before it could say so itself leaves, after "arm6r COMMAND:
+#: interrupted by SIGINT": the words the command's own line has for the same moment.
+_STOPPED_EARLY = {
+    "train": lambda args: "before training started; nothing to save; run the same command again",
+    "eval": lambda args: "before the first episode ended; nothing to report",
+    "dataset": lambda args: f"after 0 of {args.episodes} episodes; no dataset was written",
+    "sweep": lambda args: "before the trials started; nothing was trained",
+}
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    if args.command is None:
-        parser.print_help()
-        return 0
+    with interrupts.handling():                  # first: SIGINT/SIGTERM honoured from here on
+        args = None
+        try:
+            parser = build_parser()
+            args = parser.parse_args(argv)
+            if args.command is None:
+                parser.print_help()
+                return 0
+            code = _run(args)
+        except KeyboardInterrupt:
+            if interrupts.arrived() is None:
+                raise
+            code = None
+        signum = interrupts.arrived()
+        if signum is not None and (code is None or code < 128):
+            # a signal that stopped the command before it could say so, or that a library
+            # swallowed (the command then ran on): it arrived all the same
+            if args is None:                     # it came while the parser was being built
+                with contextlib.suppress(BaseException), contextlib.redirect_stderr(io.StringIO()):
+                    args = build_parser().parse_args(argv)
+            what = _STOPPED_EARLY.get(getattr(args, "command", None))
+            line = f"interrupted by {signal.Signals(signum).name}" + (f" {what(args)}" if what else "")
+            print(f"arm6r{' ' + args.command if args and args.command else ''}: {line}", file=sys.stderr)
+            return 128 + signum
+        return code
+
+
+def _run(args: argparse.Namespace) -> int | None:
     try:
         return int(args.func(args) or 0)
     except (ValueError, TypeError, OSError, ImportError, RuntimeError) as err:
+        if interrupts.arrived() is not None:
+            return None                          # what the signal broke (a worker it ended): the signal says it
         # one line, never a traceback, for what a user can fix (OSError: disk full, read-only, ...)
         message = " ".join(str(err).split()) or type(err).__name__
         print(f"arm6r {args.command}: error: {message}", file=sys.stderr)

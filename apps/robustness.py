@@ -121,7 +121,10 @@ def _cells(todo: list, fn, jobs: int, cells_dir: Path):
     with _pool(jobs) as pool, SignalStop() as stop:
         futures = [(path, pool.submit(fn, job)) for path, job in todo]
         for path, future in futures:
-            cell = None if stop.signum else future.result()
+            try:
+                cell = None if stop.signum else future.result()
+            except Interrupted as inner:         # the signal came before the cell's first episode ended
+                cell, stop.signum = None, stop.signum or inner.signum
             cut = cell is None or "interrupted" in cell
             if not cut:
                 tmp = path.with_suffix(".tmp")

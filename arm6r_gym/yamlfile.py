@@ -16,7 +16,7 @@ from typing import Any
 
 import yaml
 
-__all__ = ["MAX_BYTES", "MAX_DEPTH", "MAX_NODES", "load_yaml", "short"]
+__all__ = ["MAX_BYTES", "MAX_DEPTH", "MAX_NODES", "load_yaml", "parse_yaml", "short"]
 
 #: Largest YAML file read, bytes.
 MAX_BYTES = 1_000_000
@@ -99,6 +99,21 @@ _Loader.add_implicit_resolver(
     "tag:yaml.org,2002:float",
     re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
     list("-+0123456789"))
+
+def parse_yaml(text: str) -> Any:
+    """A YAML value given as text (a command-line option), read as :func:`load_yaml` reads a
+    file (``1e-3`` is a number, as in the files and in ``--hp``; no aliases, the same depth
+    cap); ``yaml.YAMLError`` where it is not YAML.
+
+    >>> parse_yaml("{ik_penalty: 1e-3, image_size: [64, 64]}")
+    {'ik_penalty': 0.001, 'image_size': [64, 64]}
+    """
+    loader = _Loader(text)
+    try:
+        return loader.get_single_data()
+    finally:
+        loader.dispose()
+
 
 def load_yaml(path: str | Path, what: str = "YAML file", allow_aliases: bool = False) -> Any:
     """Parse one YAML file within the limits above; ``what`` names the file in errors

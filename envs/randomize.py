@@ -154,12 +154,14 @@ def _resolve(spec) -> tuple[str, dict]:
     if isinstance(spec, (str, Path)) and str(spec) in PRESETS:
         return str(spec), dict(PRESETS[str(spec)])
     if isinstance(spec, (str, Path)):
-        path = Path(spec)
-        if path.suffix.lower() not in (".yml", ".yaml", ".json") and not path.exists():
+        path = Path(spec).expanduser()               # ~ as the shell and --out read it
+        if not str(spec).strip() or (path.suffix.lower() not in (".yml", ".yaml", ".json") and not path.exists()):
             raise ValueError(f"randomize must be a preset ({', '.join(PRESETS)}), a dict of factor ranges or "
                              f"a YAML file, got {str(spec)!r}")
+        if path.is_dir():
+            raise ValueError(f"randomize file {str(spec)!r} is a folder, not a YAML file of factor ranges")
         if not path.is_file():
-            raise ValueError(f"randomize file {str(path)!r} does not exist")
+            raise ValueError(f"randomize file {str(spec)!r} does not exist")
         from arm6r_gym.yamlfile import load_yaml
 
         data = load_yaml(path)
@@ -174,8 +176,8 @@ def _resolve(spec) -> tuple[str, dict]:
     base = spec.pop("preset", None)
     ranges = {}
     if base is not None:
-        if base not in PRESETS:
-            raise ValueError(f"randomize preset must be one of {list(PRESETS)}, got {base!r}")
+        if not isinstance(base, str) or base not in PRESETS:
+            raise ValueError(f"randomize preset must be one of {list(PRESETS)} (one name), got {base!r}")
         ranges.update(PRESETS[base])
     unknown = [k for k in spec if k not in FACTORS]
     if unknown:

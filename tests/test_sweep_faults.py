@@ -248,10 +248,11 @@ def test_a_changed_spec_on_resume_is_refused_unless_force_spec(killed_trial, tmp
 # ------------------------------------------------------------------- item 5: SIGINT, SIGTERM; item 6
 
 def _signalled_sweep(folder: Path, sig: int, to_group: bool) -> dict:
-    """A sweep of two trials, one at a time, sent ``sig`` while its first trial trains: as
-    Ctrl-C sends it (to the whole foreground process group) or as `kill` does (to the
-    driver). Every socket of its processes is noted on the way."""
-    spec = _spec(folder, timesteps=20_000, checkpoint_freq=100)
+    """A sweep of two trials, one at a time, sent ``sig`` while its first trial trains (no
+    periodic checkpoint yet: ``checkpoint_freq`` is past the point it gets to): as Ctrl-C
+    sends it (to the whole foreground process group) or as `kill` does (to the driver).
+    Every socket of its processes is noted on the way."""
+    spec = _spec(folder, timesteps=20_000, checkpoint_freq=10_000)
     out = folder / "out"
     p = _start(spec, "--out", out, "--max-concurrent", 1, cwd=folder)
     seen, sockets, names = {}, set(), {}
@@ -270,6 +271,7 @@ def _signalled_sweep(folder: Path, sig: int, to_group: bool) -> dict:
             time.sleep(0.1)
         workers = [q for q in _alive(seen.values()) if "ImplicitFunc" in " ".join(q.cmdline())]
         running = p.poll() is None
+        evaluated_to = int(_evaluations(out / "runs" / f"sac_{ENV}_s1")[-1:].sum())
         if running:
             (os.killpg if to_group else os.kill)(p.pid, sig)
         stdout, stderr = _finish(p, folder, 120)
@@ -279,7 +281,8 @@ def _signalled_sweep(folder: Path, sig: int, to_group: bool) -> dict:
     assert running and workers, f"a trial was training when the signal came: {stderr[-3000:]}"
     study = json.loads((out / "study.json").read_text()) if (out / "study.json").exists() else None
     return {"returncode": p.returncode, "stdout": stdout, "stderr": stderr, "workers_left": _alive(workers),
-            "left": left, "study": study, "sockets": sockets, "names": names}
+            "left": left, "study": study, "sockets": sockets, "names": names, "out": out,
+            "evaluated_to": evaluated_to}
 
 
 def _check_stopped(result: dict, sig: int, code: int) -> None:
@@ -291,6 +294,18 @@ def _check_stopped(result: dict, sig: int, code: int) -> None:
     assert study["complete"] is False and study["interrupted_by"] == sig.name
     assert study["interrupted_trials"] == [f"sac_{ENV}_s1", f"sac_{ENV}_s2"] and study["failed_trials"] == {}
     assert f"stopped by {sig.name}" in result["stdout"]
+    # the running trial saved its model and a checkpoint at the step it had reached (before: it
+    # was killed with the driver's Ray, losing every step since its last checkpoint: here, all)
+    run = result["out"] / "runs" / f"sac_{ENV}_s1"
+    assert f"{sig.name}: stopping the trials: each saves" in result["stderr"], result["stderr"][-3000:]
+    summary = json.loads((run / "summary.json").read_text())
+    assert summary["interrupted"] == sig.name
+    steps = summary["timesteps"]
+    assert 20 <= result["evaluated_to"] <= steps < 10_000, (result["evaluated_to"], steps)
+    assert _checkpoint_steps(run) == [steps] and (run / "model.zip").is_file()
+    assert (run / "checkpoints" / f"model_replay_buffer_{steps}_steps.pkl").is_file()
+    assert not (result["out"] / "runs" / f"sac_{ENV}_s2").exists(), "the trial not started yet did not start"
+    assert not (result["out"] / ".stop").exists()
 
 
 @pytest.fixture(scope="module")
@@ -321,3 +336,40 @@ def test_every_socket_of_an_embedded_sweep_is_on_loopback(sigterm_sweep):
                      for pid, status, laddr, raddr in sockets
                      if laddr.ip not in LOOPBACK or (raddr is not None and raddr.ip not in LOOPBACK))
     assert outside == [], "\n".join(outside)
+
+
+# ------------------------------------------------------------------- a sweep with no evaluation
+
+def test_a_spec_whose_trials_could_never_evaluate_is_refused_before_ray_starts(tmp_path):
+    """Before: the trials ran to the end without an evaluation and the study said
+    ``complete: true`` with no success figure at all."""
+    spec = _spec(tmp_path, hp={**TINY_HP, "eval_freq": 100})
+    r = _sweep(spec, "--out", tmp_path / "out", cwd=tmp_path)
+    assert r.returncode == 2, r.stderr[-2000:]
+    line = r.stderr.strip().splitlines()[-1]
+    assert "eval_freq 100 is above timesteps 60" in line and f"configuration sac_{ENV}" in line, line
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_study_whose_finished_trials_made_no_evaluation_says_so(tmp_path, capsys):
+    """Before: ``complete: true``, an empty success column and an empty figure (a budget in
+    minutes can end a trial before its first evaluation)."""
+    from arm6r_gym.agents.study import aggregate, format_study
+    from arm6r_gym.agents.sweep_spec import load_spec
+    from arm6r_gym.apps import cli
+
+    spec = load_spec(_spec(tmp_path, seeds=[1]))
+    out = tmp_path / "out"
+    run = out / "runs" / f"sac_{ENV}_s1"
+    run.mkdir(parents=True)
+    (run / "summary.json").write_text(json.dumps({"timesteps": 60, "wall_time_s": 1.0}))
+    study = aggregate(out, spec)
+    assert study["complete"] is False and study["unevaluated_trials"] == [f"sac_{ENV}_s1"]
+    assert study["failed_trials"] == {} and study["interrupted_trials"] == []
+    assert study["configurations"][0]["final_success_mean"] is None
+    assert f"No evaluation: sac_{ENV}_s1 finished without one" in format_study(study)
+    (out / "study.json").write_text(json.dumps(study))
+    assert cli.main(["plot", "curves", "--study", str(out), "--out", str(tmp_path / "c.png")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "no finished run of the study has an evaluation" in err, err
+    assert not (tmp_path / "c.png").exists()
