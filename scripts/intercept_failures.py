@@ -142,12 +142,13 @@ def main() -> int:
         with open(a.json, "w") as f:
             json.dump(result, f, indent=1)
             f.write("\n")
-    late = [r["t_first_close_s"] - r["t_closest_s"] for r in rows if r["t_first_close_s"] is not None]
     print(f"{a.policy}: " + ", ".join(f"{c} {counts.get(c, 0)}" for c in CLASSES if counts.get(c, 0)))
+    failed = [r for r in rows if not r["success"]]
+    late = [r["t_first_close_s"] - r["t_closest_s"] for r in failed if r["t_first_close_s"] is not None]
     if late:
-        print(f"  fingers first closed {np.median(late):+.2f} s after the closest approach (median); "
-              f"closest approach at {np.median([r['t_closest_s'] - r['catch_time_s'] for r in rows]):+.2f} s from "
-              f"the catch time (median)")
+        print(f"  failed episodes: fingers first closed {np.median(late):+.2f} s after the closest approach "
+              f"(median); closest approach {np.median([r['t_closest_s'] - r['catch_time_s'] for r in failed]):+.2f} s "
+              f"from the catch time (median)")
     return 0
 
 
