@@ -87,16 +87,16 @@ def mismatch(data: dict, env, env_id: str) -> str | None:
     trained_on = data.get("env_id")
     if isinstance(trained_on, str) and trained_on != env_id:
         return f"was trained on {trained_on}, not {env_id}: run it with --env {trained_on}"
-    robot, here_robot = data.get("robot"), getattr(env.unwrapped, "robot_name", None)
-    if isinstance(robot, str) and here_robot is not None and robot != here_robot:
-        return f"was trained on the robot {robot}, not {here_robot}: run it with --robot {robot}"
     arm, options = data.get("arm"), data.get("space_options")
     if (not isinstance(arm, dict) and not isinstance(options, dict)) or not hasattr(env.unwrapped, "arm"):
         return None
     here = describe(env, env_id)
     if isinstance(arm, dict) and arm != here["arm"]:
-        return (f"was trained on the arm {_arm(arm)}, not this env's {_arm(here['arm'])}: run it with the robot "
-                "config it was trained with")
+        from arm6r_gym.robot import PRESETS
+
+        robot = data.get("robot")
+        hint = f"--robot {robot}" if robot in PRESETS else "the robot config it was trained with"
+        return f"was trained on the arm {_arm(arm)}, not this env's {_arm(here['arm'])}: run it with {hint}"
     for key in SPACE_OPTIONS:
         if isinstance(options, dict) and options.get(key) != here["space_options"].get(key):
             was, now = options.get(key), here["space_options"].get(key)

@@ -1,6 +1,6 @@
 # Published models: file -> env id and algorithm. Each loads the standard SB3 way,
 # ALGO.load(path, env=gym.make(env_id)) (tests/test_ecosystem.py), and `arm6r eval` runs it.
-# Each zip's data entry also records what it was trained on (env_id, arm, space_options:
+# Each zip's data entry also records what it was trained on (env_id, robot, arm, space_options:
 # arm6r_gym/agents/trained_on.py), written by scripts/migrate_model_spaces.py, its weights
 # untouched; `arm6r eval` and `arm6r dataset` refuse it elsewhere unless --allow-env-mismatch.
 # Both are final models of configs/sweeps/viapoint_demos300.yml (scripts/train_viapoint_reliable.sh

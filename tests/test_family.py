@@ -255,14 +255,16 @@ def test_robot_keyword_is_checked():
 
 
 def test_a_model_records_its_robot_and_eval_refuses_another(tmp_path):
-    """What `arm6r train` saves in every zip (model.robot) is checked by load_policy: a model of
-    the UR5e is refused on the source's arm, naming both and the flag that overrides."""
+    """What `arm6r train` saves in every zip (trained_on.record: the robot and its arm) is
+    checked by load_policy: a model of the UR5e is refused on the source's arm, naming both
+    and the flag that overrides."""
     pytest.importorskip("stable_baselines3")
     import gymnasium as gym
     from stable_baselines3 import SAC
 
     from arm6r_gym.agents.evaluate import load_policy
     from arm6r_gym.agents.train import TrainArgs, _env_kwargs
+    from arm6r_gym.agents.trained_on import describe, record
 
     env_id = "Arm6RBallGraspViaPointDense-v0"
     ur = gym.make(env_id, robot="ur5e")
@@ -270,11 +272,12 @@ def test_a_model_records_its_robot_and_eval_refuses_another(tmp_path):
     try:
         model = SAC("MultiInputPolicy", ur, policy_kwargs={"net_arch": [16]}, learning_starts=10_000,
                     buffer_size=100, device="cpu")
-        model.env_id, model.robot = env_id, "ur5e"
+        record(model, describe(ur, env_id))
         path = tmp_path / "ur5e.zip"
         model.save(path)
         assert load_policy(str(path), ur, env_id=env_id) is not None
-        with pytest.raises(ValueError, match="trained on the robot ur5e, not source: evaluate it with --robot ur5e"):
+        with pytest.raises(ValueError, match="trained on the arm 'ur5e'.*, not this env's 'arm6r-source'.*: "
+                                             "run it with --robot ur5e"):
             load_policy(str(path), src, env_id=env_id)
         assert load_policy(str(path), src, env_id=env_id, allow_env_mismatch=True) is not None
     finally:

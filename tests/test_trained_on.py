@@ -30,7 +30,7 @@ DENSE = ROOT / "models" / "sac_viapoint_dense.zip"
 
 
 #: the keys each zip's data records
-KEYS = ("env_id", "arm", "space_options")
+KEYS = ("env_id", "robot", "arm", "space_options")
 
 
 def _describe(env, env_id):
