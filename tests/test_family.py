@@ -158,6 +158,26 @@ def test_presets_load_and_name_their_joints(name):
         assert np.allclose(np.degrees(arm.limits), [[-360, 360]] * 6)
 
 
+#: Universal Robots' published limits, transcribed from their ROS 2 description
+#: (github.com/UniversalRobots/Universal_Robots_ROS2_Description, config/NAME/joint_limits.yaml at
+#: 2221ec0f, which cites each arm's User Manual v5.8 and UR's "Max. joint torques" article):
+#: max_effort N·m and max_velocity deg/s, joints 1-6.
+UR_PUBLISHED = {
+    "ur3e": ((54, 54, 28, 9, 9, 9), (180, 180, 180, 360, 360, 360)),
+    "ur5e": ((150, 150, 150, 28, 28, 28), (180,) * 6),
+    "ur10e": ((330, 330, 150, 54, 54, 54), (120, 120, 180, 180, 180, 180)),
+}
+
+
+@pytest.mark.parametrize("name", UR)
+def test_preset_torques_and_speeds_are_universal_robots_published_values(name):
+    arm = Arm6R.preset(name)
+    effort, speed = UR_PUBLISHED[name]
+    assert arm.max_effort == pytest.approx(effort, abs=1e-9)
+    assert np.degrees(arm.max_velocity) == pytest.approx(speed, abs=0.01)
+    assert f"config/{name}/joint_limits.yaml" in preset_path(name).read_text()      # the source is cited
+
+
 def test_a_family_file_outside_the_family_is_refused(tmp_path):
     text = preset_path("ur5e").read_text().replace("a: [0, -0.425", "a: [0.1, -0.425")
     path = tmp_path / "bad.yaml"

@@ -3,6 +3,11 @@
 # calculations of kinematics and dynamics"; working range and joint speeds: the UR3e datasheet
 # (wrist 3 turns without end; ±360° here, as Universal Robots' ROS description limits it);
 # joint torques: the nominal values of Universal Robots' ROS description (joint_limits.yaml).
+# Torques and speeds checked against Universal Robots' ROS 2 description, config/ur3e/joint_limits.yaml
+# (github.com/UniversalRobots/Universal_Robots_ROS2_Description at 2221ec0f, Oct 2024; it cites the UR3e
+# User Manual v5.8 and UR's article "Max. joint torques"): 54, 54, 28, 9, 9, 9 N·m (the CB3 UR3's 56 and
+# 12 N·m were here before) and 180, 180, 180, 360, 360, 360 deg/s. That file limits the elbow to ±180° (a
+# planning convenience for MoveIt, not the arm's range); the datasheet's ±360° is kept here.
 name: ur3e
 dh:
   d: [0.15185, 0, 0, 0.13105, 0.08535, 0.0921]       # m
@@ -18,7 +23,7 @@ joint_limits_deg:
   - [-360, 360]
   - [-360, 360]
 max_velocity: [3.1416, 3.1416, 3.1416, 6.2832, 6.2832, 6.2832]   # rad/s (base, shoulder, elbow 180 deg/s; wrists 360 deg/s)
-max_effort: [56.0, 56.0, 28.0, 12.0, 12.0, 12.0]                  # N·m
+max_effort: [54.0, 54.0, 28.0, 9.0, 9.0, 9.0]                     # N·m
 link_masses: [1.98, 3.4445, 1.437, 0.871, 0.805, 0.261]           # kg
 link_coms:
   - [0, -0.02, 0]

@@ -3,6 +3,11 @@
 # DH table, link masses and centres of mass: Universal Robots' published "DH parameters for
 # calculations of kinematics and dynamics"; working range and joint speeds: the UR5e datasheet;
 # joint torques: the nominal values of Universal Robots' ROS description (joint_limits.yaml).
+# Torques and speeds checked against Universal Robots' ROS 2 description, config/ur5e/joint_limits.yaml
+# (github.com/UniversalRobots/Universal_Robots_ROS2_Description at 2221ec0f, Oct 2024; it cites the UR5e
+# User Manual v5.8 and UR's article "Max. joint torques"): 150, 150, 150, 28, 28, 28 N·m and 180 deg/s
+# every joint, as below. That file limits the elbow to ±180° (a planning convenience for MoveIt, not
+# the arm's range); the datasheet's ±360° is kept here.
 name: ur5e
 dh:                          # standard DH, A_i = Rot_z(q_i) Trans_z(d_i) Trans_x(a_i) Rot_x(alpha_i)
   d: [0.1625, 0, 0, 0.1333, 0.0997, 0.0996]          # m
