@@ -84,10 +84,15 @@ class InterceptPlanner(PlannerPolicy):
     """Predicts the rolling ball's path and times the grasp to it (see the module docstring)."""
 
     def __init__(self, env=None, *, action_mode=None, arm=None, ball_radius: float = 0.025,
-                 roll: RollModel = ROLL, close_lead: float = CLOSE_LEAD):
+                 roll: RollModel = ROLL, close_lead: float = CLOSE_LEAD, translation_first: bool | None = None):
         super().__init__(env, action_mode=action_mode, arm=arm, ball_radius=ball_radius)
         self.roll = getattr(self.task, "roll", roll) if self.task is not None else roll
         self.close_lead = close_lead
+        #: JointDelta: the hand's step first, the turn from what the wrist's q6 step leaves
+        #: (:meth:`_joint_step`); None: on for a family arm (a UR preset), off on the source's
+        #: arm, whose published intercept figures and rollout fingerprint are the whole step's
+        self.translation_first = (getattr(self.arm, "dh", None) is not None if translation_first is None
+                                  else bool(translation_first))
 
     # ------------------------------------------------------------------ the path
     def _heading(self, o: np.ndarray, goal: np.ndarray | None = None) -> tuple[np.ndarray, float]:
@@ -266,10 +271,29 @@ class InterceptPlanner(PlannerPolicy):
         # episodes instead of 98.7% of 150 in the fixed world)
         step = _cylindrical_step(hand, target, JOINT_REACH, APPROACH_GAIN)
         dq = np.zeros(6)
+        turn = float(np.clip(turn, -0.1, 0.1))
         try:
-            q_t = self.arm.ik_closest(top_down_pose(hand + step, yaw_now + float(np.clip(turn, -0.1, 0.1))), q)
+            if self.translation_first and turn != 0.0:
+                turn = self._turn_left_by_the_step(q, hand + step, yaw_now, turn, mode.max_step)
+            q_t = self.arm.ik_closest(top_down_pose(hand + step, yaw_now + turn), q)
             dq = (q_t - q) / mode.max_step
             dq /= max(1.0, np.abs(dq).max())               # scaled as a whole: the direction kept
         except UnreachablePose:
             pass
         return np.array([*dq, 1.0 if close else -1.0], dtype=np.float32)
+
+    def _turn_left_by_the_step(self, q, position, yaw_now: float, turn: float, max_step: float) -> float:
+        """The part of ``turn`` (rad) the wrist's q6 can make inside its step beside the hand's
+        step to ``position``. Pointing down, yaw = q1 − q6 + const (on the source's arm and a UR
+        arm alike), so at a fixed hand position a turn moves q6 alone: the step that keeps the
+        yaw needs some q6 change, and the turn gets what is left of q6's ``max_step``. Without
+        this the step is scaled as a whole, so a hand that must turn by a right angle to put
+        its closing axis across the ball's path crawls at the wrist's pace (a quarter of its
+        reach per step) and comes over the catch point after a fast or near ball has passed
+        it (seed 300050 of Arm6RBallInterceptJointDelta-v0, on either arm)."""
+        q_keep = self.arm.ik_closest(top_down_pose(position, yaw_now), q)
+        keep = float(q_keep[5] - q[5])                     # q6's change for the hand's step alone
+        if abs(keep) >= max_step:
+            return 0.0                                     # the step alone fills q6's budget
+        # q6 then changes by keep − turn: keep it inside ±max_step
+        return float(np.clip(turn, keep - max_step, keep + max_step))

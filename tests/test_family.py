@@ -230,14 +230,14 @@ def test_preset_urdf_passes_check_urdf_and_matches_the_dh_model(name, tmp_path):
 
 # ----------------------------------------------------------------------------- the envs on a UR5e
 
-_UR5E_IDS = [f"Arm6RBall{t}{m}-v0" for t in ("Grasp", "Place", "Intercept")
+_UR5E_IDS = [f"Arm6RBall{t}{m}-v0" for t in ("Grasp", "Place", "Intercept", "OverWall")
              for m in ("ViaPoint", "ViaSequence", "EEDelta", "JointDelta")]
 
 
 @pytest.mark.parametrize("env_id", _UR5E_IDS)
 def test_reference_policy_succeeds_on_a_ur5e(env_id):
     """A smoke check of what scripts measure over many episodes: the reference policy on a
-    UR5e in every mode of the tasks whose scenes fit it, two unseen episodes each."""
+    UR5e in every task and mode, two unseen episodes each."""
     import gymnasium as gym
 
     from arm6r_gym.agents import PlannerPolicy
@@ -258,11 +258,94 @@ def test_reference_policy_succeeds_on_a_ur5e(env_id):
         env.close()
 
 
-def test_over_the_wall_refuses_a_ur5e_naming_the_wall():
+def test_intercept_jointdelta_on_a_ur5e_steps_the_hand_first_and_catches_a_near_ball():
+    """Seed 300050 of the intercept's JointDelta id: the ball rolls to a catch point near its
+    start while the hand must turn by about a right angle. With the whole step scaled by the
+    wrist's turn (the source's arm's rule) the hand crawls and comes over the catch point after
+    the ball has passed; with the hand's step first (a UR preset's default) it catches it. The
+    source's arm keeps the whole step."""
     import gymnasium as gym
 
-    with pytest.raises(ValueError, match="robot 'ur5e': a wall at .* touches the arm"):
-        gym.make("Arm6RBallOverWallViaPoint-v0", robot="ur5e")
+    from arm6r_gym.agents import PlannerPolicy
+
+    env = gym.make("Arm6RBallInterceptJointDelta-v0", robot="ur5e")
+    try:
+        results = {}
+        for first in (True, False):
+            policy = PlannerPolicy(env)
+            assert policy.translation_first                      # on for a family arm
+            policy.translation_first = first
+            obs, info = env.reset(seed=300_050)
+            done = False
+            while not done:
+                obs, _, terminated, truncated, info = env.step(policy.predict(obs, deterministic=True)[0])
+                done = terminated or truncated
+            results[first] = bool(info["is_success"])
+        assert results == {True: True, False: False}
+    finally:
+        env.close()
+    source = gym.make("Arm6RBallInterceptJointDelta-v0")
+    try:
+        assert not PlannerPolicy(source).translation_first
+    finally:
+        source.close()
+
+
+def _closest_to_wall(c, arm_body, wall_body, n_links: int) -> float:
+    """PyBullet's own least distance (m) between the arm's links and the wall."""
+    points = [p for j in range(-1, n_links) for p in c.getClosestPoints(arm_body, wall_body, 1.0, linkIndexA=j)]
+    return min(p[8] for p in points)
+
+
+def test_over_the_wall_on_a_ur5e_draws_walls_clear_of_the_arm_at_the_ball():
+    """The wall task on a UR5e: every drawn wall keeps the arm at the top-down grasp and lift
+    poses of the ball clear of it by the task's margin, as PyBullet measures the simulated arm
+    set to those joints (not the capsules the draw uses); without the arm's check a third of
+    the draws would cut the arm."""
+    import gymnasium as gym
+
+    from arm6r_gym.envs.robot import top_down_pose
+    from arm6r_gym.envs.tasks.wall import ARM_MARGIN, BallOverWallTask
+
+    env = gym.make("Arm6RBallOverWallViaPoint-v0", robot="ur5e")
+    try:
+        u = env.unwrapped
+        task, scene = u.task, u.sim.scene
+        c = scene.client
+        n_links = c.getNumJoints(scene.arm_body)
+        for seed in range(12):
+            env.reset(seed=seed)
+            for dz in (0.0, task.lift_height):
+                q = u.arm.ik_closest(top_down_pose(task.ball_start + [0.0, 0.0, dz], 0.0), u.q_home)
+                for j, v in zip(scene.joint_ids, q):
+                    c.resetJointState(scene.arm_body, j, v)
+                assert _closest_to_wall(c, scene.arm_body, task.wall_body, n_links) >= ARM_MARGIN - 1e-6, seed
+        # the draws of a task that knows no arm: many would come within the margin of the arm
+        plain, rng = BallOverWallTask(None), np.random.default_rng(0)
+        near = 0
+        for _ in range(60):
+            ball, wall = plain.draw(rng)
+            near += not task.arm_at_ball.clear(task.arm_at_ball.postures(ball), wall.box())
+        assert near >= 15
+    finally:
+        env.close()
+
+
+def test_over_the_wall_draws_on_the_source_arm_are_those_without_the_arm_check():
+    """On the source's arm the arm's check never redraws a wall: the balls and walls of a task
+    checked against the arm are, draw for draw, those of a task without an arm."""
+    from arm6r_gym.envs.tasks.wall import BallOverWallTask
+
+    checked = BallOverWallTask(None)
+    checked.check_reachable(Arm6R.default())
+    assert checked.arm_at_ball is not None
+    plain = BallOverWallTask(None)
+    a, b = np.random.default_rng(5), np.random.default_rng(5)
+    for _ in range(300):
+        (ball_a, wall_a), (ball_b, wall_b) = checked.draw(a), plain.draw(b)
+        assert np.array_equal(ball_a, ball_b) and np.array_equal(wall_a.centre, wall_b.centre)
+        assert wall_a.yaw == wall_b.yaw and wall_a.level == wall_b.level
+    assert a.bit_generator.state == b.bit_generator.state
 
 
 def test_robot_keyword_is_checked():

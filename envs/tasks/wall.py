@@ -18,14 +18,15 @@ from typing import Any
 import numpy as np
 
 from arm6r_gym import checks
-from arm6r_gym.envs.geometry import FINGER_TIP_BEYOND_H, ArmShape, Box
+from arm6r_gym.envs.geometry import FINGER_TIP_BEYOND_H, ArmShape, Box, segment_box_distance
 from arm6r_gym.envs.observation import BALL_FIELDS, ObsField
 from arm6r_gym.envs.robot import HOME_HAND_POSITION, home_joints, top_down_pose
 from arm6r_gym.envs.tasks import info_field
 from arm6r_gym.envs.tasks.grasp import BALL, BallGraspTask, BallSpec, SpawnRegion
 from arm6r_gym.kinematics import UnreachablePose
 
-__all__ = ["MAX_WALL_HEIGHT", "OVER_WALL_MARGIN", "WALL_FIELDS", "BallOverWallTask", "WallPose"]
+__all__ = ["ARM_DRAWS", "ARM_MARGIN", "MAX_WALL_HEIGHT", "OVER_WALL_MARGIN", "WALL_FIELDS", "ArmAtBall",
+           "BallOverWallTask", "WallPose"]
 
 #: The tallest wall an option may ask for (m): the via-point and EEDelta modes' workspace
 #: ends 0.30 m above the floor, and a hand over the wall keeps its finger tips (which reach
@@ -38,6 +39,16 @@ OVER_WALL_MARGIN = 0.02
 #: that a tenth of the spawn region does, so a reset needing more is a bug, not bad luck.
 MAX_DRAWS = 200
 MIN_ROOM_FRACTION = 0.10
+#: Wall positions drawn for one ball that come within :data:`ARM_MARGIN` of the arm at the
+#: ball before the ball is drawn again (the source's arm meets none; a UR arm's forearm cuts
+#: the walls close to a ball on one side of it).
+ARM_DRAWS = 20
+#: Clearance (m) the arm at the grasp and lift poses keeps from a drawn wall: PyBullet reports
+#: a contact a few millimetres before the shapes meet, and the reference policy keeps this
+#: margin on its way too (:class:`~arm6r_gym.agents.wall_planner.OverWallPlanner`). The source's
+#: arm keeps at least 0.039 m at every wall the default options draw (20,000 draws), so its
+#: draws never see this check.
+ARM_MARGIN = 0.02
 #: Room (m) along the home-to-ball line beyond the two clearances and the thickest wall, so
 #: the wall's position along the line is drawn from a range, not forced.
 POSITION_RANGE = 0.02
@@ -70,6 +81,39 @@ class WallPose:
         return Box(tuple(self.centre), tuple(self.half_extents), self.yaw)
 
 
+class ArmAtBall:
+    """An arm's postures at a ball, for the wall's draw: the joints (closest to the home
+    joints) of the top-down hand (yaw 0) at the ball and ``lift_height`` m above it, and the
+    arm's shape (:class:`~arm6r_gym.envs.geometry.ArmShape`) to measure them against a wall."""
+
+    def __init__(self, arm, lift_height: float):
+        self.arm = arm
+        self.lift_height = float(lift_height)
+        self.shape = ArmShape(arm)
+        self.q_home = home_joints(arm)
+
+    def postures(self, ball: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """The arm at the grasp and the lift of ``ball`` as :meth:`ArmShape.segments` gives it
+        (starts, ends, radii); a pose without an IK solution is left out (the grasp's own
+        make-time check covers reachability), None when both are."""
+        q = []
+        for dz in (0.0, self.lift_height):
+            try:
+                q.append(self.arm.ik_closest(top_down_pose(ball + [0.0, 0.0, dz], 0.0), self.q_home))
+            except UnreachablePose:
+                continue
+        if not q:
+            return None
+        a, b, radii = self.shape.segments(np.array(q))
+        return a.reshape(-1, 3), b.reshape(-1, 3), np.tile(radii, len(q))
+
+    def clear(self, postures: tuple[np.ndarray, np.ndarray, np.ndarray] | None, box: Box) -> bool:
+        """Whether every posture of :meth:`postures` keeps :data:`ARM_MARGIN` m from the box."""
+        if postures is None:
+            return True
+        a, b, radii = postures
+        return bool((segment_box_distance(a, b, box) - radii).min() >= ARM_MARGIN)
+
 def _pair(name: str, value, low: float, high: float) -> tuple[float, float]:
     """(a, b) numbers with low ≤ a ≤ b ≤ high (m)."""
     if not isinstance(value, (tuple, list)) or len(value) != 2:
@@ -94,8 +138,20 @@ class BallOverWallTask(BallGraspTask):
     from above), its centre on that line (uniform over the stretch that keeps it
     ``home_clearance`` m from the home hand and ``ball_clearance`` m from the ball's centre,
     horizontally) and up to ``lateral_offset`` m beside it, along the wall; drawn again until
-    it keeps ``base_clearance`` m from the base's axis. The ball is drawn as the grasp draws it
-    (``spawn``), again until the home hand is far enough from it for the wall to fit.
+    it keeps ``base_clearance`` m from the base's axis and clear of the arm grasping the ball
+    and lifting it (below). The ball is drawn as the grasp draws it (``spawn``), again until
+    the home hand is far enough from it for the wall to fit, and again when
+    :data:`ARM_DRAWS` wall positions for it came too close to the arm.
+
+    The arm's clearance: an env checks the task against its arm at make time
+    (:meth:`check_reachable`), and from then on a wall position is drawn again while the arm
+    at the top-down grasp or lift pose of the ball (the solution closest to the home joints)
+    would come within :data:`ARM_MARGIN` of it: no policy could succeed there. The source's
+    arm reaches the ball from above with its wrist high over it and keeps 0.039 m or more
+    from every wall the default options draw (its draws are those of a task without the
+    check); a UR arm's forearm comes down to its wrist
+    0.14-0.16 m above the hand, offset to one side of the ball, and would cut a wall standing
+    close to the ball on that side (docs/environments/ball-over-wall.md#on-other-arms).
 
     Contacts: after every physics step the simulator reads the contact points between the arm
     (any link, the fingers included) and the wall; ``info`` reports, for the step,
@@ -149,6 +205,8 @@ class BallOverWallTask(BallGraspTask):
         self.wall = WallPose((0.5, 0.0, self.height[1] / 2),
                              (self.levels[0] / 2, self.width / 2, self.height[1] / 2), 0.0, 0)
         self.touched = False
+        #: the arm's postures at the ball, set by :meth:`check_reachable` (None: no arm check)
+        self.arm_at_ball: ArmAtBall | None = None
         self.walls: list[int] = []
         #: the arm's contacts with this episode's wall (the parked boxes are out of reach)
         self.meter: Any = None
@@ -176,8 +234,8 @@ class BallOverWallTask(BallGraspTask):
         """The grasp's poses over the spawn region (:meth:`BallGraspTask.check_reachable`), and
         over the balls the wall leaves room for: a top-down hand above the tallest wall (finger
         tips :data:`OVER_WALL_MARGIN` over it) along the way from home to the ball within the
-        joint limits; over 64 draws of the task, the arm at home and at the grasp clear of the
-        wall."""
+        joint limits; 64 draws of the task that find walls clear of the arm at the grasp and lift
+        poses (:class:`ArmAtBall`, kept for every later draw), and the arm at home clear of them."""
         super().check_reachable(arm)
         tip = FINGER_TIP_BEYOND_H * arm.gripper.finger_length
         z_over = self.height[1] + tip + OVER_WALL_MARGIN
@@ -195,58 +253,67 @@ class BallOverWallTask(BallGraspTask):
                     f"(height[1] {self.height[1]:g} m + the finger tips' reach + {OVER_WALL_MARGIN} m), has no IK "
                     f"solution within the joint limits ({missing.size} of {len(way)} points fail): give a lower "
                     "height or a spawn region nearer home")
-        shape = ArmShape(arm)
-        q_home = home_joints(arm)
+        at_ball = ArmAtBall(arm, self.lift_height)
         rng = np.random.default_rng(0)
+        walls = []
         for _ in range(64):
-            ball, wall = self.draw(rng)
+            try:
+                ball, wall = self.draw(rng, at_ball)
+            except RuntimeError as err:
+                raise ValueError(f"{err}: give a larger ball_clearance, a narrower width, or a spawn region "
+                                 "farther from home") from None
+            walls.append(wall)
+        for wall in walls:
             box = wall.box()
-            if shape.clearance(q_home, box) <= 0.0:
+            if at_ball.shape.clearance(at_ball.q_home, box) <= 0.0:
                 raise ValueError(
                     f"a wall at {np.round(wall.centre, 3).tolist()} m (half extents "
                     f"{np.round(wall.half_extents, 3).tolist()} m) touches the arm at home: give a larger "
                     "home_clearance or a narrower width")
-            for dz in (0.0, self.lift_height):
-                try:
-                    q = arm.ik_closest(top_down_pose(ball + [0.0, 0.0, dz], 0.0), q_home)
-                except UnreachablePose:
-                    continue                       # the grasp's own check covers reachability
-                if shape.clearance(q, box) <= 0.0:
-                    raise ValueError(
-                        f"a wall at {np.round(wall.centre, 3).tolist()} m (half extents "
-                        f"{np.round(wall.half_extents, 3).tolist()} m) touches the arm grasping the ball at "
-                        f"{np.round(ball, 3).tolist()} m: give a larger ball_clearance or a narrower width")
+        self.arm_at_ball = at_ball
 
     # ------------------------------------------------------------------ episode
-    def draw(self, rng: np.random.Generator) -> tuple[np.ndarray, WallPose]:
+    def draw(self, rng: np.random.Generator, at_ball: ArmAtBall | None = None) -> tuple[np.ndarray, WallPose]:
         """A ball position and a wall (no world touched): the ball as the grasp draws it, again
-        until the wall fits; then the wall (class docstring)."""
+        until the wall fits; then the wall (class docstring), clear of the arm at the ball
+        (``at_ball``, by default :attr:`arm_at_ball`; None: no such check)."""
+        at_ball = self.arm_at_ball if at_ball is None else at_ball
         home = self.home[:2]
         for _ in range(MAX_DRAWS):
-            ball = self.spawn.sample(rng, self.ball_radius)
-            gap = math.dist(ball[:2], home)
-            if gap >= self.min_ball_distance:
-                break
-        else:
-            raise RuntimeError(f"no ball {self.min_ball_distance:.3f} m from the home hand in {MAX_DRAWS} draws")
-        along = (ball[:2] - home) / gap
-        across = np.array([-along[1], along[0]])
-        level = int(rng.integers(len(self.levels)))
-        t = float(self.levels[level])
-        h = float(rng.uniform(*self.height))
-        for _ in range(MAX_DRAWS):
-            s = rng.uniform(self.home_clearance + t / 2, gap - self.ball_clearance - t / 2)
-            offset = rng.uniform(-self.lateral_offset, self.lateral_offset)
-            centre = home + s * along + offset * across
-            # the footprint's nearest point to the base's axis, in the wall's frame
-            local = np.array([-centre @ along, -centre @ across])
-            outside = np.maximum(np.abs(local) - [t / 2, self.width / 2], 0.0)
-            if math.hypot(*outside) >= self.base_clearance:
-                break
-        else:
-            raise RuntimeError(f"no wall position {self.base_clearance:g} m from the base in {MAX_DRAWS} draws")
-        yaw = _wrap_half_turn(math.atan2(along[1], along[0]))
-        return ball, WallPose((centre[0], centre[1], h / 2), (t / 2, self.width / 2, h / 2), yaw, level)
+            for _ in range(MAX_DRAWS):
+                ball = self.spawn.sample(rng, self.ball_radius)
+                gap = math.dist(ball[:2], home)
+                if gap >= self.min_ball_distance:
+                    break
+            else:
+                raise RuntimeError(f"no ball {self.min_ball_distance:.3f} m from the home hand in {MAX_DRAWS} draws")
+            along = (ball[:2] - home) / gap
+            across = np.array([-along[1], along[0]])
+            level = int(rng.integers(len(self.levels)))
+            t = float(self.levels[level])
+            h = float(rng.uniform(*self.height))
+            postures = None if at_ball is None else at_ball.postures(ball)
+            met = 0                                # positions that met the arm at the ball
+            for _ in range(MAX_DRAWS):
+                if met >= ARM_DRAWS:
+                    break                          # a ball whose wall would meet the arm: another ball
+                s = rng.uniform(self.home_clearance + t / 2, gap - self.ball_clearance - t / 2)
+                offset = rng.uniform(-self.lateral_offset, self.lateral_offset)
+                centre = home + s * along + offset * across
+                # the footprint's nearest point to the base's axis, in the wall's frame
+                local = np.array([-centre @ along, -centre @ across])
+                outside = np.maximum(np.abs(local) - [t / 2, self.width / 2], 0.0)
+                if math.hypot(*outside) < self.base_clearance:
+                    continue
+                yaw = _wrap_half_turn(math.atan2(along[1], along[0]))
+                wall = WallPose((centre[0], centre[1], h / 2), (t / 2, self.width / 2, h / 2), yaw, level)
+                if at_ball is None or at_ball.clear(postures, wall.box()):
+                    return ball, wall
+                met += 1
+            if at_ball is None:
+                raise RuntimeError(f"no wall position {self.base_clearance:g} m from the base in {MAX_DRAWS} draws")
+        raise RuntimeError(f"no wall position clear of the arm grasping the ball in {MAX_DRAWS} balls of "
+                           f"{MAX_DRAWS} draws each")
 
     def reset(self, rng: np.random.Generator) -> None:
         """Draw the ball and the wall (:meth:`draw`), place both, set the goal above the ball and
