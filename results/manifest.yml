@@ -133,6 +133,17 @@
   command: scripts/intercept_check.sh 500
   inputs: [results/intercept/planner_*.json, results/intercept/ignoring_*.json]
 
+- output: results/ur5e/planner.md
+  kind: table
+  quoted_in: [docs/howto/ur5e.md]
+  script: scripts/ur5e_check.py
+  command: python scripts/ur5e_check.py --table
+  stdout: true
+  inputs: [results/ur5e/planner_*.json]
+  from_kept_files: true
+  note: the ids measured so far at 100 (or 500) unseen episodes from seed 300000 (results/ur5e/README.md);
+    `python scripts/ur5e_check.py --episodes 500 --seed 300000` measures all 16 dense ids
+
 - output: results/intercept/friction.md
   kind: table
   quoted_in: [docs/results.md]
