@@ -5,8 +5,9 @@ are: the Python RL ecosystem documents itself with Sphinx, and autodoc reads the
 
 Build: ``sphinx-build -W --keep-going -b html docs docs/_build/html``. Before the build,
 :func:`write_generated` writes ``docs/_generated/*.md`` (git-ignored) from the code: the
-observation table, each action mode's ``TABLE`` and the environment id table, so the
-environment pages cannot drift from what the envs do.
+observation table, each action mode's ``TABLE``, the environment id table and the make-time
+keywords (from the settings dataclasses' field docs), so the environment pages cannot drift
+from what the envs do.
 """
 
 from __future__ import annotations
@@ -75,12 +76,13 @@ def generated_pages() -> dict[str, str]:
     pages = {"observation.md": observation.markdown_table()}
     for name, mode in ACTION_MODES.items():
         pages[f"action_{name}.md"] = mode.TABLE
-    from arm6r_gym.envs import randomize
+    from arm6r_gym.envs import randomize, settings
     from arm6r_gym.envs.core import task_class
     from arm6r_gym.envs.observation import ROBOT_FIELDS, ObservationTable
     from arm6r_gym.envs.registry import TASKS, markdown_id_table
 
     pages["randomize_factors.md"] = randomize.markdown_table()
+    pages["arguments.md"] = settings.markdown_table()
     pages["ids.md"] = markdown_id_table()
     for task in TASKS:
         pages[f"ids_{task}.md"] = markdown_id_table(task)

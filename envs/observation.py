@@ -9,12 +9,13 @@ first, then the task's (:attr:`arm6r_gym.envs.tasks.Task.obs_fields`).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 
 __all__ = ["BALL_FIELDS", "FIELDS", "ROBOT_FIELDS", "SIZE", "SLICES", "ObsField", "ObservationTable",
-           "assemble", "bounds", "markdown_table"]
+           "assemble", "bounds", "markdown_table", "robot_fields"]
 
 
 @dataclass(frozen=True)
@@ -38,6 +39,17 @@ ROBOT_FIELDS: tuple[ObsField, ...] = (
     ObsField("hand_z", 3, 1.01, "hand approach axis z"),
     ObsField("opening", 1, 1.0, "gripper opening between the finger pads, m"),
 )
+
+
+def robot_fields(arm) -> tuple[ObsField, ...]:
+    """The robot's fields for ``arm``: an arm whose joints turn past ±π (a UR arm's ±360°)
+    gets the joints' bound widened to its limits."""
+    turn = float(np.abs(arm.limits).max())
+    if turn <= np.pi:
+        return ROBOT_FIELDS
+    return tuple(dataclasses.replace(f, bound=turn + 0.1) if f.name == "joints" else f for f in ROBOT_FIELDS)
+
+
 #: What every ball task reports of its ball.
 BALL_FIELDS: tuple[ObsField, ...] = (
     ObsField("ball", 3, 10.0, "ball position, m", noise="position"),
@@ -74,6 +86,26 @@ class ObservationTable:
     def assemble(self, parts: dict) -> np.ndarray:
         """The float32 vector from a value for every field name (each of the field's size)."""
         return np.concatenate([np.ravel(parts[f.name]) for f in self.fields]).astype(np.float32)
+
+    def space(self, obs_mode: str = "state", image_size: tuple[int, int] = (84, 84)):
+        """The env's observation space: a Dict of ``observation`` (this table's Box; not in
+        ``obs_mode="rgb"``), ``image`` ((H, W, 3) uint8 of ``image_size`` (W, H); not in
+        ``"state"``), ``achieved_goal`` and ``desired_goal`` (3,)."""
+        from gymnasium import spaces
+
+        goal = spaces.Box(-10.0, 10.0, shape=(3,), dtype=np.float32)
+        high = self.bounds()
+        parts = {}
+        if obs_mode != "rgb":
+            parts["observation"] = spaces.Box(-high, high, dtype=np.float32)
+        if obs_mode != "state":
+            w, h = image_size
+            parts["image"] = spaces.Box(0, 255, shape=(h, w, 3), dtype=np.uint8)  # type: ignore[arg-type]
+        return spaces.Dict({**parts, "achieved_goal": goal, "desired_goal": goal})
+
+    def readings(self, parts: dict) -> dict[str, np.ndarray]:
+        """Each field's value as the vector holds it: (size,) float32, by field name."""
+        return {f.name: np.ravel(parts[f.name]).astype(np.float32) for f in self.fields}
 
     def markdown(self) -> str:
         """| indices | name | meaning | bound | rows, for the docs and the env docstring."""

@@ -214,6 +214,16 @@ class Robot:
         self.q_cmd = np.asarray(q, dtype=float).copy()
         self.sim.reset(self.q_cmd, opening=None)
 
+    def snapshot(self) -> tuple:
+        """The simulator's :meth:`~arm6r_gym.sim.Simulator.snapshot` and the commanded joints."""
+        return self.sim.snapshot(), self.q_cmd.copy()
+
+    def restore(self, snap: tuple) -> None:
+        """Return to a :meth:`snapshot`: the world, the motors' state and the commanded joints."""
+        state, q_cmd = snap
+        self.sim.restore(state)
+        self.q_cmd = q_cmd.copy()
+
     def execute(self, motion: Motion, settle: float = 0.1) -> ExecutionStats:
         """Run a planned motion in the simulator (setpoints at the servo rate), then hold its
         last setpoint for ``settle`` s."""

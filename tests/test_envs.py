@@ -214,7 +214,7 @@ def test_unreachable_via_point_is_clipped_to_the_last_reachable_pose_on_the_way(
     goal = np.array([0.25, 0.0, 0.0])
     obs, reward, term, trunc, info = env.step(u.action_mode.encode(goal, 0.0, close=False))
     assert info["ik_failed"] and info["sim_time"] > 0
-    assert reward == pytest.approx(u.task.step_reward(obs["achieved_goal"], obs["desired_goal"], {**info}))
+    assert not info["is_success"] and reward == -1.0 - u.task.ik_penalty          # the ball still lies on the floor
     reached = arm.fk(u.robot.q_cmd)[:3, 3]
     way = goal - start[:3, 3]
     s = float(np.dot(reached - start[:3, 3], way) / np.dot(way, way))
@@ -293,6 +293,30 @@ def test_compute_reward_is_vectorised_and_matches_step():
         batch = env.unwrapped.compute_reward(A, D, infos)
         single = [env.unwrapped.compute_reward(A[i], D[i], info) for i in range(50)]
         np.testing.assert_allclose(batch, single)
+        env.close()
+
+
+@pytest.mark.parametrize("task", ["Grasp", "OverWall", "Place", "Intercept"])
+def test_every_step_is_judged_by_the_tasks_vectorised_rule_on_what_the_step_returns(task):
+    """The reward and success a step returns are the task's ``compute_reward`` and
+    ``is_success`` of the returned goals and info, bit for bit; the dense reward is the
+    documented sum of its terms."""
+    for suffix in ("", "Dense"):
+        env = gym.make(f"Arm6RBall{task}EEDelta{suffix}-v0")
+        base, rng = env.unwrapped, np.random.default_rng(1)
+        env.reset(seed=3)
+        for _ in range(6):
+            obs, r, _, _, info = env.step(rng.uniform(-1, 1, 5))
+            ag, dg = obs["achieved_goal"], obs["desired_goal"]
+            assert r == float(base.compute_reward(ag, dg, info)) and type(r) is float
+            assert info["is_success"] == bool(base.task.is_success(ag, dg, info))
+            d = float(np.linalg.norm(ag.astype(float) - dg))
+            penalty = base.task.ik_penalty * info["ik_failed"]
+            if suffix == "" and not info["is_success"]:
+                assert r == -1.0 - penalty
+            elif task in ("Grasp", "Intercept"):
+                dense = -d - 0.5 * info["hand_ball_distance"] - 0.25 * (1.0 - info["ball_held"])
+                assert r == pytest.approx(dense - penalty, abs=1e-12)
         env.close()
 
 

@@ -156,7 +156,6 @@ def test_observation_table_is_the_layout_of_the_vector():
     np.testing.assert_allclose(env.observation_space["observation"].high, observation.bounds())
     table = observation.markdown_table()
     assert "| 22-24 | `ball` |" in table and table.count("\n") == len(observation.FIELDS) + 1
-    assert "`ball_from_hand`" in type(base).__doc__
     env.close()
 
 
@@ -210,4 +209,4 @@ def test_the_docs_observation_table_is_generated_from_the_same_table():
     spec.loader.exec_module(conf)
     assert conf.generated_pages()["observation.md"] == observation.markdown_table()
     page = (root / "docs" / "environments" / "ball-grasp.md").read_text()
-    assert "_generated/observation.md" in page
+    assert "_generated/observation.md" in page and "| 22-24 | `ball` |" in conf.generated_pages()["observation.md"]

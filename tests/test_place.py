@@ -186,13 +186,19 @@ def test_compute_reward_equals_the_step_rewards_and_relabels(reward):
         later = np.minimum(np.arange(len(steps)) + rng.integers(0, 10, len(steps)), len(steps) - 1)
         relabelled = achieved[later]
         batch = env.unwrapped.compute_reward(achieved, relabelled, infos)
-        one_by_one = [task.step_reward(a.tolist(), g.tolist(), i) for a, g, i in zip(achieved, relabelled, infos)]
+        one_by_one = [float(task.compute_reward(a, g, i)) for a, g, i in zip(achieved, relabelled, infos)]
         np.testing.assert_allclose(batch, one_by_one, atol=1e-9)
         success = np.array([_by_the_rule(task, a, g, i) for a, g, i in zip(achieved, relabelled, infos)])
         if reward == "sparse":
             np.testing.assert_array_equal(batch, np.where(success, 0.0, -1.0))
         else:
             assert (batch <= 0).all()
+            # the documented dense rule, from the recorded info
+            d = np.linalg.norm(achieved - relabelled, axis=1)
+            hand, held, ik = (np.array([float(i[k]) for i in infos]) for k in ("hand_ball_distance", "ball_held",
+                                                                              "ik_failed"))
+            shaping = 0.25 + 0.5 * hand + 0.25 * (1.0 - held)
+            np.testing.assert_allclose(batch, -d - (1.0 - success) * shaping - 0.1 * ik, atol=1e-12)
         assert task.floor_goal(relabelled).any() and (~task.floor_goal(relabelled)).any()
         env.close()
     assert kinds == {True, False}

@@ -210,3 +210,17 @@ def test_the_contact_meter_sees_the_arm_touch_a_body_and_nothing_else(arm):
         meter.reset()
         sim.hold(0.1)
         assert meter.read() == {"contact_steps": 0, "contact_first_link": -2, "contact_impulse": 0.0}
+
+
+def test_apply_sets_the_drawn_factors_the_simulator_owns_and_ignores_the_others(arm):
+    s = Simulator(arm)
+    link = s.scene.link_ids[0]
+    mass = s.scene.dynamics_of(s.scene.arm_body, link)["mass"]
+    s.apply({"ball_mass_scale": 3.0, "camera_yaw": 4.0, "obs_position_noise": 0.01})   # not the simulator's
+    assert (s.latency_steps, s.gain_scale, s.force_scale) == (0, 1.0, 1.0)
+    assert s.scene.dynamics_of(s.scene.arm_body, link)["mass"] == mass
+    s.apply({"latency": 2, "motor_gain_scale": 1.5, "link_mass_scale": 2.0})
+    assert s.latency_steps == 2 * s.substeps == 2 * round(s.control_period * 240)
+    assert (s.gain_scale, s.force_scale) == (1.5, 1.0)
+    assert s.scene.dynamics_of(s.scene.arm_body, link)["mass"] == pytest.approx(2.0 * mass, rel=1e-9)
+    s.close()

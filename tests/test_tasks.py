@@ -120,3 +120,14 @@ def test_an_unknown_task_or_task_option_is_refused_by_name():
     obs, _ = env.reset(seed=0)
     assert obs["desired_goal"][2] - obs["achieved_goal"][2] == pytest.approx(0.2, abs=1e-3)
     env.close()
+
+
+def test_a_ball_factor_is_refused_on_a_task_without_a_ball_and_the_simulators_factors_still_apply():
+    with pytest.raises(ValueError, match="task HandToMarkerTask has no ball to vary.*'ball_mass_scale'"):
+        gym.make(_register("ViaPoint", "sparse"), randomize={"latency": [1, 1], "ball_mass_scale": [0.5, 2.0]})
+    env = gym.make(_register("EEDelta", "sparse"), randomize={"latency": [2, 2], "motor_gain_scale": [1.2, 1.2]})
+    _, info = env.reset(seed=0)
+    sim = env.unwrapped.sim
+    assert info["randomization"] == {"motor_gain_scale": 1.2, "latency": 2}
+    assert sim.latency_steps == 2 * sim.substeps and sim.gain_scale == 1.2
+    env.close()

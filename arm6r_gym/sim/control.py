@@ -147,6 +147,18 @@ class Simulator:
         self.latency_steps = periods * self.substeps
         self._pending.clear()
 
+    def apply(self, drawn: dict) -> None:
+        """Apply an episode's draws of the factors the simulator owns (domain randomization,
+        :mod:`arm6r_gym.envs.randomize`; other keys are not its own): ``link_mass_scale`` and
+        ``joint_damping`` (:meth:`Scene.set_arm_dynamics`), ``motor_gain_scale`` and
+        ``motor_force_scale`` (:meth:`set_motor_scales`), ``latency`` (:meth:`set_latency`)."""
+        if "link_mass_scale" in drawn or "joint_damping" in drawn:
+            self.scene.set_arm_dynamics(drawn.get("link_mass_scale", 1.0), drawn.get("joint_damping"))
+        if "motor_gain_scale" in drawn or "motor_force_scale" in drawn:
+            self.set_motor_scales(drawn.get("motor_gain_scale", 1.0), drawn.get("motor_force_scale", 1.0))
+        if "latency" in drawn:
+            self.set_latency(drawn["latency"])
+
     def _command(self, call: Callable, *args, **kwargs) -> None:
         """Send a motor command now, or queue it for :attr:`latency_steps` physics steps."""
         if self.latency_steps:

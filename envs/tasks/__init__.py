@@ -30,7 +30,9 @@ class Task:
 
     Subclasses set :attr:`obs_fields` and implement :meth:`reset`, :meth:`observe`,
     :meth:`achieved_goal` and :meth:`dense_terms`; :meth:`step_info` adds what their reward
-    needs to a step's ``info``.
+    needs to a step's ``info``. The env judges every step by the same vectorised rule HER
+    relabels with: :meth:`is_success` and :meth:`compute_reward` (Gymnasium-Robotics'
+    ``GoalEnv``), on the step's goals and info.
     """
 
     #: The task's rows of the observation table, after the robot's.
@@ -69,38 +71,48 @@ class Task:
         """Raise ValueError, naming the pose, if the arm cannot reach what the task will ask of
         it (called when an env is made, so an impossible task fails there, not as 0% success)."""
 
-    def step_info(self, parts: dict[str, np.ndarray], info: dict) -> None:
-        """Add to ``info`` what the task reports of a step (``parts``: the observation's values
-        by field name)."""
+    def step_info(self, readings: dict[str, np.ndarray], info: dict) -> None:
+        """Add to ``info`` what the task reports of a step; ``readings``: the step's observation
+        by field name (the robot's and the task's, float32 as the vector holds them, without
+        observation noise)."""
 
-    # ------------------------------------------------------------------ common
-    def step_success(self, achieved_goal, desired_goal) -> bool:
-        """:meth:`is_success` of one transition, in plain floats (the per-step path)."""
-        return math.dist(achieved_goal, desired_goal) <= self.distance_threshold
+    # ------------------------------------------------------------------ randomization
+    #: The domain-randomization factors the task applies in :meth:`randomize` (a ball
+    #: factor asked of a task without it is refused when the env is made).
+    randomizes: tuple[str, ...] = ()
 
-    def is_success(self, achieved_goal, desired_goal) -> np.ndarray:
-        """(...,) bool: the achieved goal within the threshold of the desired one."""
-        d = np.linalg.norm(np.asarray(achieved_goal) - np.asarray(desired_goal), axis=-1)
-        return d <= self.distance_threshold
+    def prepare_randomization(self, randomization) -> None:
+        """Build, when the env is made, what the factors of ``randomization``
+        (:class:`~arm6r_gym.envs.randomize.Randomization`) need (e.g. a ball of every radius)."""
 
-    def step_reward(self, achieved_goal, desired_goal, info: dict) -> float:
-        """:meth:`compute_reward` of one transition, in plain floats (the per-step path)."""
-        d = math.dist(achieved_goal, desired_goal)
-        if self.reward_type == "sparse":
-            reward = -1.0 if d > self.distance_threshold else 0.0
-        else:
-            reward = self.dense_terms(d, lambda key: float(info.get(key, 0.0)))  # type: ignore[assignment]  # float d: a float
-        return reward - self.ik_penalty * float(info.get("ik_failed", 0.0))
+    def randomize(self, drawn: dict) -> None:
+        """Apply an episode's draws of the task's factors (called before :meth:`reset`)."""
+
+    # ------------------------------------------------------------------ the rule
+    def goal_distance(self, achieved_goal, desired_goal) -> np.ndarray:
+        """(...,) ‖achieved − desired‖ over the last axis, m, float64: one transition by
+        :func:`math.dist`, a batch by :func:`numpy.linalg.norm`. The two differ in the last
+        bit in about one transition in twelve; the env's rewards have been ``math.dist``'s
+        since v0 (scripts/rollout_fingerprint.py holds them bit for bit)."""
+        a, b = np.asarray(achieved_goal, dtype=float), np.asarray(desired_goal, dtype=float)
+        if a.ndim == 1 and b.ndim == 1:
+            return np.float64(math.dist(a.tolist(), b.tolist()))
+        return np.linalg.norm(a - b, axis=-1)
+
+    def is_success(self, achieved_goal, desired_goal, info=None) -> np.ndarray:
+        """(...,) bool: the achieved goal within the threshold of the desired one (``info``, a
+        dict or an array of them, for tasks whose success reads it)."""
+        return self.goal_distance(achieved_goal, desired_goal) <= self.distance_threshold
 
     def compute_reward(self, achieved_goal, desired_goal, info) -> np.ndarray:
         """Reward for a batch (or one) of transitions; ``info`` a dict or an array of dicts."""
-        achieved_goal = np.asarray(achieved_goal, dtype=float)
-        d = np.linalg.norm(achieved_goal - np.asarray(desired_goal, dtype=float), axis=-1)
+        d = self.goal_distance(achieved_goal, desired_goal)
+        reward: np.ndarray | float
         if self.reward_type == "sparse":
-            reward = -(d > self.distance_threshold).astype(np.float64)
+            reward = np.where(d > self.distance_threshold, -1.0, 0.0)
         else:
-            reward = self.dense_terms(d, lambda key: info_field(info, key, d.shape))
-        return reward - self.ik_penalty * info_field(info, "ik_failed", d.shape)
+            reward = self.dense_terms(d, lambda key: info_field(info, key, np.shape(d)))
+        return reward - self.ik_penalty * info_field(info, "ik_failed", np.shape(d))
 
 
 def info_field(info, key: str, shape) -> np.ndarray:

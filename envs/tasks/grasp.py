@@ -91,6 +91,30 @@ class BallReadings:
     sim: Any
     _sizes: dict[float, int]
 
+    #: The domain-randomization factors a ball task applies (:meth:`randomize`).
+    randomizes: tuple[str, ...] = ("ball_radius", "ball_mass_scale", "ball_lateral_friction_scale",
+                                   "ball_rolling_friction_scale", "ball_spinning_friction_scale", "ball_restitution")
+
+    def prepare_randomization(self, randomization) -> None:
+        """Under ``ball_radius``, a ball of each of the randomization's radius levels
+        (:meth:`build_ball_sizes`)."""
+        if "ball_radius" in randomization:
+            self.build_ball_sizes(randomization.radius_levels())
+
+    def randomize(self, drawn: dict) -> None:
+        """The ball of the drawn radius in play (:meth:`use_ball_size`), with the drawn mass and
+        frictions (multiples of the task's own ball's, :attr:`ball_spec`) and restitution."""
+        if "ball_radius" in drawn:
+            self.use_ball_size(drawn["ball_radius"])
+        spec = self.ball_spec
+        ball = {name: getattr(spec, name) * drawn[f"ball_{name}_scale"]
+                for name in ("mass", "lateral_friction", "rolling_friction", "spinning_friction")
+                if f"ball_{name}_scale" in drawn}
+        if "ball_restitution" in drawn:
+            ball["restitution"] = drawn["ball_restitution"]
+        if ball:
+            self.sim.scene.set_dynamics(self.ball, **ball)
+
     def build_ball_sizes(self, radii) -> None:
         """Build a ball of each radius in ``radii`` (m) beside the task's own, parked off the
         workspace, for :meth:`use_ball_size` to put one in play per episode (domain
@@ -180,10 +204,10 @@ class BallGraspTask(BallReadings, Task):
         if self.sim is not None:
             self.sim.scene.place(self.ball, self.ball_start)
 
-    def step_info(self, parts: dict[str, np.ndarray], info: dict) -> None:
-        info["hand_ball_distance"] = math.hypot(*parts["ball_from_hand"].tolist())
+    def step_info(self, readings: dict[str, np.ndarray], info: dict) -> None:
+        info["hand_ball_distance"] = math.hypot(*readings["ball_from_hand"].tolist())
         info["ball_held"] = self.ball_held()
-        info["ball_lift"] = float(parts["ball"][2]) - float(self.ball_start[2])
+        info["ball_lift"] = float(readings["ball"][2]) - float(self.ball_start[2])
 
     def dense_terms(self, d, info_field):
         return (-d - self.hand_weight * info_field("hand_ball_distance")

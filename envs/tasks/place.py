@@ -119,8 +119,6 @@ class BallPlaceTask(BallReadings, Task):
         self._check_floor_goals_possible()
         self.ball_start = np.zeros(3)
         self.goal_in_air = False
-        # what step_info read last, for step_success (the env judges after step_info)
-        self._released, self._speed = True, 0.0
         #: the ball's and the goal marker's body ids (None without a world)
         self.ball = ball.build(sim) if sim is not None else None
         self.marker = None if sim is None else sim.scene.add_sphere(
@@ -183,7 +181,6 @@ class BallPlaceTask(BallReadings, Task):
             else:
                 raise RuntimeError(f"no floor goal {self.floor_min_distance:g} m from the start in {MAX_DRAWS} draws")
         self.goal = goal
-        self._released, self._speed = True, 0.0
         if self.sim is not None:
             self.sim.scene.place(self.ball, self.ball_start)
             self.sim.scene.place(self.marker, self.goal)
@@ -192,13 +189,12 @@ class BallPlaceTask(BallReadings, Task):
         """Some link of the arm (a finger or any other) touches the ball."""
         return len(self.sim.scene.arm_contacts(self.ball)) > 0
 
-    def step_info(self, parts: dict[str, np.ndarray], info: dict) -> None:
-        info["hand_ball_distance"] = math.hypot(*parts["ball_from_hand"].tolist())
+    def step_info(self, readings: dict[str, np.ndarray], info: dict) -> None:
+        info["hand_ball_distance"] = math.hypot(*readings["ball_from_hand"].tolist())
         info["ball_held"] = self.ball_held()
         info["ball_touched"] = self.ball_touched()
-        info["ball_speed"] = math.hypot(*parts["ball_velocity"].tolist())
-        info["ball_lift"] = float(parts["ball"][2]) - float(self.ball_start[2])
-        self._released, self._speed = not info["ball_touched"], info["ball_speed"]
+        info["ball_speed"] = math.hypot(*readings["ball_velocity"].tolist())
+        info["ball_lift"] = float(readings["ball"][2]) - float(self.ball_start[2])
 
     # ------------------------------------------------------------------ success and reward
     def floor_goal(self, desired_goal) -> np.ndarray:
@@ -206,12 +202,16 @@ class BallPlaceTask(BallReadings, Task):
         ball's resting height)."""
         return np.asarray(desired_goal, dtype=float)[..., 2] <= self.ball_radius + FLOOR_BAND
 
+    def goal_distance(self, achieved_goal, desired_goal) -> np.ndarray:
+        """(...,) ‖achieved − desired‖ over the last axis, m: :func:`numpy.linalg.norm` for one
+        transition as for a batch (the place task's rewards have been NumPy's since v0)."""
+        return np.linalg.norm(np.asarray(achieved_goal, dtype=float) - np.asarray(desired_goal, dtype=float), axis=-1)
+
     def is_success(self, achieved_goal, desired_goal, info=None) -> np.ndarray:
         """(...,) bool: the ball within the threshold of the goal and, for a floor goal,
         released and at rest (read from ``info``: a dict or an array of them; None reads as
         released and at rest)."""
-        d = np.linalg.norm(np.asarray(achieved_goal, dtype=float) - np.asarray(desired_goal, dtype=float), axis=-1)
-        return self._success(d, desired_goal, info)
+        return self._success(self.goal_distance(achieved_goal, desired_goal), desired_goal, info)
 
     def _success(self, d, desired_goal, info) -> np.ndarray:
         near = d <= self.distance_threshold
@@ -221,25 +221,13 @@ class BallPlaceTask(BallReadings, Task):
                   & (info_field(info, "ball_speed", d.shape) <= self.rest_speed))
         return near & (~self.floor_goal(desired_goal) | placed)
 
-    def step_success(self, achieved_goal, desired_goal) -> bool:
-        """:meth:`is_success` of the step just judged, with what its :meth:`step_info` read."""
-        near = math.dist(achieved_goal, desired_goal) <= self.distance_threshold
-        if not near or not bool(self.floor_goal(desired_goal)):
-            return near
-        return self._released and self._speed <= self.rest_speed
-
-    def step_reward(self, achieved_goal, desired_goal, info: dict) -> float:
-        """:meth:`compute_reward` of one transition."""
-        return float(self.compute_reward(achieved_goal, desired_goal, info))
-
     def compute_reward(self, achieved_goal, desired_goal, info) -> np.ndarray:
         """Reward for a batch (or one) of transitions; ``info`` a dict or an array of dicts,
         which the floor goals' success and the dense terms read."""
-        achieved_goal = np.asarray(achieved_goal, dtype=float)
-        d = np.linalg.norm(achieved_goal - np.asarray(desired_goal, dtype=float), axis=-1)
+        d = self.goal_distance(achieved_goal, desired_goal)
         success = self._success(d, desired_goal, {} if info is None else info)
         if self.reward_type == "sparse":
-            reward = -(~success).astype(np.float64)
+            reward = -(~success).astype(np.float64)           # −0.0 on success, as since v0
         else:
             reward = self.dense_terms(d, lambda key: info_field(info, key, d.shape), success)
         return reward - self.ik_penalty * info_field(info, "ik_failed", d.shape)

@@ -280,8 +280,8 @@ class BallOverWallTask(BallGraspTask):
         parts.update(wall=w.centre, wall_half_extents=w.half_extents, wall_yaw=np.array([w.yaw]))
         return parts
 
-    def step_info(self, parts: dict[str, np.ndarray], info: dict) -> None:
-        super().step_info(parts, info)
+    def step_info(self, readings: dict[str, np.ndarray], info: dict) -> None:
+        super().step_info(readings, info)
         meter = self.meter
         info["wall_contacts"] = meter.steps
         info["wall_first_link"] = -2 if meter.first_link is None else meter.first_link
@@ -291,34 +291,18 @@ class BallOverWallTask(BallGraspTask):
         meter.reset()                               # the next step's window starts now
 
     # ------------------------------------------------------------------ success and reward
-    def step_success(self, achieved_goal, desired_goal) -> bool:
-        """:meth:`is_success` of the step just judged (the wall flag as its step_info left it)."""
-        return not self.touched and math.dist(achieved_goal, desired_goal) <= self.distance_threshold
-
     def is_success(self, achieved_goal, desired_goal, info=None) -> np.ndarray:
         """(...,) bool: the ball within the threshold of the goal and the wall untouched
         (``info["wall_touched"]``, a dict or an array of them; None reads as untouched)."""
-        d = np.linalg.norm(np.asarray(achieved_goal, dtype=float) - np.asarray(desired_goal, dtype=float), axis=-1)
-        return (d <= self.distance_threshold) & (info_field(info, "wall_touched", d.shape) == 0.0)
-
-    def step_reward(self, achieved_goal, desired_goal, info: dict) -> float:
-        """:meth:`compute_reward` of one transition, in plain floats."""
-        d = math.dist(achieved_goal, desired_goal)
-        if self.reward_type == "sparse":
-            reward = 0.0 if d <= self.distance_threshold and not info.get("wall_touched", False) else -1.0
-        else:
-            reward = self.dense_terms(d, lambda key: float(info.get(key, 0.0)))
-        return reward - self.ik_penalty * float(info.get("ik_failed", 0.0))
+        d = self.goal_distance(achieved_goal, desired_goal)
+        return (d <= self.distance_threshold) & (info_field(info, "wall_touched", np.shape(d)) == 0.0)
 
     def compute_reward(self, achieved_goal, desired_goal, info) -> np.ndarray:
         """Reward for a batch (or one) of transitions; ``info`` a dict or an array of dicts."""
-        d = np.linalg.norm(np.asarray(achieved_goal, dtype=float) - np.asarray(desired_goal, dtype=float), axis=-1)
-        if self.reward_type == "sparse":
-            success = (d <= self.distance_threshold) & (info_field(info, "wall_touched", d.shape) == 0.0)
-            reward = -(~success).astype(np.float64)
-        else:
-            reward = self.dense_terms(d, lambda key: info_field(info, key, d.shape))
-        return reward - self.ik_penalty * info_field(info, "ik_failed", d.shape)
+        if self.reward_type == "dense":
+            return super().compute_reward(achieved_goal, desired_goal, info)
+        success = self.is_success(achieved_goal, desired_goal, info)
+        return np.where(success, 0.0, -1.0) - self.ik_penalty * info_field(info, "ik_failed", np.shape(success))
 
     def dense_terms(self, d, info_field):
         touching = info_field("wall_contacts") > 0
