@@ -18,7 +18,7 @@ import numpy as np
 
 from arm6r_gym.envs import validate
 from arm6r_gym.envs.actions import ACTION_MODES
-from arm6r_gym.envs.episode import camera_of, numpy_scalars, randomization_rng
+from arm6r_gym.envs.episode import EpisodeDraws, numpy_scalars
 from arm6r_gym.envs.observation import ObservationTable, robot_fields
 from arm6r_gym.envs.robot import HOME_HAND_POSITION, SETTLE_TIME, Robot
 from arm6r_gym.envs.settings import SIGNATURE, EnvSettings
@@ -77,12 +77,9 @@ class Arm6RTaskEnv(gym.Env):
             raise ValueError(f"{arm_name}: {err}") from None
         #: the layout of the ``observation`` vector: the robot's fields, then the task's
         self.obs_table = ObservationTable(robot_fields(self.arm) + tuple(self.task.obs_fields))
-        self._noise_rows = {kind: self.obs_table.rows(kind) for kind in ("position", "velocity")}
-        self._episode_rng: np.random.Generator | None = None
-        self._episode_rng_source: np.random.Generator | None = None   # the np_random it was derived from
-        self._drawn: dict = {}
-        self._episode_camera = self.camera
-        self._obs_noise: list[tuple[np.ndarray, float]] = []    # (rows, std) of this episode's noise
+        #: the episode's draws of the randomization, its camera and its noise
+        self.draws = EpisodeDraws(self.randomization, self.camera,
+                                  {kind: self.obs_table.rows(kind) for kind in ("position", "velocity")})
         self.task.prepare_randomization(self.randomization)
         self.action_space = self.action_mode.space
         self.observation_space = self.obs_table.space(self.obs_mode, self.image_size)
@@ -104,16 +101,16 @@ class Arm6RTaskEnv(gym.Env):
         super().reset(seed=seed)
         self.robot.restore(self._initial_state)
         info: dict = {"is_success": False, "sim_time": 0.0}
-        if self.randomization.enabled:
-            info["randomization"] = self._randomize(seed)
+        if self.randomization.enabled:       # draw the episode's world, apply the task's and the simulator's factors
+            drawn = self.draws.draw(self.np_random, self.np_random_seed, seed)
+            self.task.randomize(drawn)
+            self.sim.apply(drawn)
+            info["randomization"] = dict(drawn)
         self.task.reset(self.np_random)
         return self._public(self._get_obs()), numpy_scalars(info)
 
     def step(self, action):
-        action = validate.action(action, self.action_space.shape)
-        if self._drawn.get("action_noise"):
-            action = np.clip(action + self._episode_rng.normal(0.0, self._drawn["action_noise"], action.shape),
-                             -1.0, 1.0)
+        action = self.draws.noisy_action(validate.action(action, self.action_space.shape))
         with self.robot.metered() as motors:
             info = self.action_mode.apply(action, self.robot)      # act and simulate
         info.update(motors)                                        # what the motors did
@@ -182,7 +179,7 @@ class Arm6RTaskEnv(gym.Env):
                 "achieved_goal": self.task.achieved_goal().astype(np.float32),
                 "desired_goal": np.asarray(self.task.goal, dtype=np.float32)}
         if self.obs_mode != "state":
-            full["image"] = self.sim.render(*self.image_size, **self._episode_camera)
+            full["image"] = self.sim.render(*self.image_size, **self.draws.camera)
         return full, readings
 
     def _get_obs(self) -> dict:
@@ -190,33 +187,11 @@ class Arm6RTaskEnv(gym.Env):
 
     def _public(self, full: dict) -> dict:
         """What the agent sees: all of it, except the state vector in obs_mode "rgb"; under
-        observation noise the state vector with fresh noise on its position and velocity rows
-        (the goals stay exact: the reward is judged on the true state)."""
+        observation noise the state vector with the episode's noise (the goals stay exact: the
+        reward is judged on the true state)."""
         if self.obs_mode == "rgb":
             return {k: v for k, v in full.items() if k != "observation"}
-        if self._obs_noise:
-            vector = full["observation"].copy()
-            for rows, std in self._obs_noise:
-                vector[rows] += self._episode_rng.normal(0.0, std, rows.size).astype(np.float32)  # type: ignore[union-attr]
-            full = {**full, "observation": vector}
-        return full
-
-    def _randomize(self, seed: int | None) -> dict:
-        """Draw this episode's factors from the env's randomization generator (seeded from
-        ``reset(seed=)``, apart from the task's, so the task's draws are the fixed world's:
-        :func:`~arm6r_gym.envs.episode.randomization_rng`) and apply them: the task's
-        (:meth:`Task.randomize`), the simulator's (``Simulator.apply``), the camera's and the
-        observation noise; returns the values drawn."""
-        if seed is not None or self._episode_rng is None or self._episode_rng_source is not self.np_random:
-            self._episode_rng = randomization_rng(self.np_random, self.np_random_seed)
-            self._episode_rng_source = self.np_random
-        self._drawn = drawn = self.randomization.sample(self._episode_rng)
-        self.task.randomize(drawn)
-        self.sim.apply(drawn)
-        self._episode_camera = camera_of(self.camera, drawn)
-        self._obs_noise = [(rows, drawn[f"obs_{kind}_noise"]) for kind, rows in self._noise_rows.items()
-                           if drawn.get(f"obs_{kind}_noise", 0.0) > 0 and rows.size]
-        return dict(drawn)
+        return {**full, "observation": self.draws.noisy_observation(full["observation"])}
 
 
 # the keywords' signature, from the settings' fields (inspect and help() read it)

@@ -1,12 +1,59 @@
-"""What the env keeps per episode beside the task and the simulator: the generator of the
-episode's randomization (derived from the env's ``np_random``), the camera a draw turns, and
-the step's ``info`` as NumPy scalars."""
+"""What the env keeps per episode beside the task and the simulator: the episode's draws of
+the domain randomization (:class:`EpisodeDraws`: their generator, derived from the env's
+``np_random``, the camera they turn and the noise they add), and the step's ``info`` as
+NumPy scalars."""
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["camera_of", "numpy_scalars", "randomization_rng", "state_words"]
+__all__ = ["EpisodeDraws", "camera_of", "numpy_scalars", "randomization_rng", "state_words"]
+
+
+class EpisodeDraws:
+    """One env's randomization over its episodes: ``draw`` the factors of a new episode
+    (the task and the simulator apply their own), the episode's :attr:`camera`, and the
+    action and observation noise drawn for it (fresh at every step from the same generator)."""
+
+    def __init__(self, randomization, camera: dict, noise_rows: dict[str, np.ndarray]):
+        self.randomization = randomization
+        #: this episode's factors ({} before the first draw) and camera
+        self.drawn: dict = {}
+        self.camera = camera
+        self._fixed_camera = camera
+        self._noise_rows = noise_rows                          # observation rows by noise kind
+        self._rng: np.random.Generator | None = None
+        self._source: np.random.Generator | None = None        # the np_random it was derived from
+        self._obs_noise: list[tuple[np.ndarray, float]] = []    # (rows, std) of this episode's noise
+
+    def draw(self, np_random: np.random.Generator, np_random_seed: int, seed: int | None) -> dict:
+        """This episode's factors, from the randomization's generator: derived anew from the
+        env's ``np_random`` (:func:`randomization_rng`) after ``reset(seed=)`` or a new
+        ``np_random``, else drawn on from where the last episode left it."""
+        if seed is not None or self._rng is None or self._source is not np_random:
+            self._rng, self._source = randomization_rng(np_random, np_random_seed), np_random
+        self.drawn = drawn = self.randomization.sample(self._rng)
+        self.camera = camera_of(self._fixed_camera, drawn)
+        self._obs_noise = [(rows, drawn[f"obs_{kind}_noise"]) for kind, rows in self._noise_rows.items()
+                           if drawn.get(f"obs_{kind}_noise", 0.0) > 0 and rows.size]
+        return drawn
+
+    def noisy_action(self, action: np.ndarray) -> np.ndarray:
+        """``action`` with this episode's ``action_noise`` added, clipped to [-1, 1]."""
+        if not self.drawn.get("action_noise"):
+            return action
+        return np.clip(action + self._rng.normal(0.0, self.drawn["action_noise"], action.shape),  # type: ignore[union-attr]
+                       -1.0, 1.0)
+
+    def noisy_observation(self, vector: np.ndarray) -> np.ndarray:
+        """The state vector with fresh noise on its position and velocity rows (itself when
+        the episode drew none)."""
+        if not self._obs_noise:
+            return vector
+        vector = vector.copy()
+        for rows, std in self._obs_noise:
+            vector[rows] += self._rng.normal(0.0, std, rows.size).astype(np.float32)  # type: ignore[union-attr]
+        return vector
 
 
 def randomization_rng(np_random: np.random.Generator, seed: int) -> np.random.Generator:
