@@ -289,9 +289,8 @@ class Arm6RTaskEnv(gym.Env):
 
     def step(self, action):
         action = self._check_action(action)
-        if self._drawn.get("action_noise"):
-            action = np.clip(action + self._episode_rng.normal(0.0, self._drawn["action_noise"], action.shape),
-                             -1.0, 1.0)
+        if self._drawn:                                            # action noise, in the mode's own terms
+            action = self.action_mode.disturb(action, self._drawn, self._episode_rng)
         with self.robot.metered() as motors:
             info = self.action_mode.apply(action, self.robot)      # act and simulate
         info.update(motors)                                        # what the motors did

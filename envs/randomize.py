@@ -21,8 +21,16 @@ The factors (:data:`FACTORS`) and where they act:
   ``joint_damping`` (N·m·s/rad, viscous, every arm joint); the motors: ``motor_gain_scale``
   (position gain), ``motor_force_scale`` (torque bound);
 * actuation: ``latency`` (control periods between a command and the motors acting on it, the
-  gripper's included), ``action_noise`` (standard deviation of Gaussian noise added to the
-  action in [-1, 1] units before it is clipped to the box);
+  gripper's included); action noise in physical units, the standard deviation of Gaussian
+  noise on what the action commands, which each action mode maps onto its own entries
+  (:meth:`~arm6r_gym.envs.actions.ActionMode.noise_terms`), so one preset is the same
+  disturbance in every mode: ``action_position_noise`` (m of hand position: a via-point's,
+  an EEDelta step's displacement), ``action_rotation_noise`` (rad of hand rotation: a
+  via-point's yaw, an EEDelta step's yaw change), ``action_joint_noise`` (rad of joint angle:
+  a JointDelta step's), ``action_duration_noise`` (s of a via-point segment's duration, where
+  the action sets it). The gripper entries stay exact; the disturbed command is not clipped
+  back into the action box. The old ``action_noise`` (in [-1, 1] units, a different size in
+  every mode) is refused, naming these;
 * observation: ``obs_position_noise`` (m, on every position row of the state vector: hand,
   ball, ball-from-hand, the wall's pose) and ``obs_velocity_noise`` (m/s and rad/s, on the
   velocity rows), Gaussian, fresh at every observation. The goals (``achieved_goal``,
@@ -43,7 +51,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["FACTORS", "PRESETS", "RADIUS_LEVELS", "Factor", "Randomization", "markdown_table"]
+__all__ = ["FACTORS", "PRESETS", "RADIUS_LEVELS", "RETIRED", "Factor", "Randomization", "markdown_table"]
 
 
 @dataclass(frozen=True)
@@ -73,7 +81,10 @@ FACTORS: dict[str, Factor] = {
     "motor_gain_scale": Factor(1.0, 0.0, 10.0, "×", "the arm motors' position gain", low_open=True),
     "motor_force_scale": Factor(1.0, 0.0, 10.0, "×", "the arm motors' torque bound", low_open=True),
     "latency": Factor(0, 0, 10, "control periods", "actuation latency", integer=True),
-    "action_noise": Factor(0.0, 0.0, 1.0, "", "std of Gaussian action noise, in [-1, 1] units"),
+    "action_position_noise": Factor(0.0, 0.0, 0.05, "m", "std of Gaussian noise on the commanded hand position"),
+    "action_rotation_noise": Factor(0.0, 0.0, 0.5, "rad", "std of Gaussian noise on the commanded hand rotation"),
+    "action_joint_noise": Factor(0.0, 0.0, 0.5, "rad", "std of Gaussian noise on the commanded joint angles"),
+    "action_duration_noise": Factor(0.0, 0.0, 0.05, "s", "std of Gaussian noise on a commanded segment duration"),
     "obs_position_noise": Factor(0.0, 0.0, 0.1, "m", "std of Gaussian noise on the position rows"),
     "obs_velocity_noise": Factor(0.0, 0.0, 1.0, "m/s, rad/s", "std of Gaussian noise on the velocity rows"),
     "camera_yaw": Factor(0.0, -45.0, 45.0, "deg", "camera yaw offset (image observations)"),
@@ -81,16 +92,21 @@ FACTORS: dict[str, Factor] = {
     "camera_distance": Factor(0.0, -0.5, 0.5, "m", "camera distance offset (image observations)"),
 }
 
-#: The presets: "mild" about what a careful model of a real arm gets wrong, "strong" two to
-#: five times that.
+#: The presets: "mild" about what a careful model of a real arm gets wrong (no actuation
+#: latency: a model of the controller knows its delay), "strong" two to five times that, with
+#: up to two control periods of latency. The action noise's joint std is twice its position
+#: std in rad per m: a joint step of 0.004 rad on each joint moves the hand about 2 mm on each
+#: axis at the home pose.
 PRESETS: dict[str, dict[str, tuple[float, float]]] = {
     "none": {},
     "mild": {
         "ball_radius": (0.023, 0.027), "ball_mass_scale": (0.8, 1.2), "ball_lateral_friction_scale": (0.8, 1.2),
-        "ball_rolling_friction_scale": (0.5, 1.5), "ball_spinning_friction_scale": (0.5, 1.5),
+        "ball_rolling_friction_scale": (0.75, 1.25), "ball_spinning_friction_scale": (0.75, 1.25),
         "ball_restitution": (0.0, 0.1), "link_mass_scale": (0.95, 1.05), "joint_damping": (0.03, 0.08),
-        "motor_gain_scale": (0.9, 1.1), "motor_force_scale": (0.9, 1.1), "latency": (0, 1),
-        "action_noise": (0.0, 0.02), "obs_position_noise": (0.0, 0.002), "obs_velocity_noise": (0.0, 0.01),
+        "motor_gain_scale": (0.9, 1.1), "motor_force_scale": (0.9, 1.1),
+        "action_position_noise": (0.0, 0.002), "action_rotation_noise": (0.0, 0.01),
+        "action_joint_noise": (0.0, 0.004), "action_duration_noise": (0.0, 0.01),
+        "obs_position_noise": (0.0, 0.002), "obs_velocity_noise": (0.0, 0.01),
         "camera_yaw": (-2.0, 2.0), "camera_pitch": (-2.0, 2.0), "camera_distance": (-0.02, 0.02),
     },
     "strong": {
@@ -98,13 +114,24 @@ PRESETS: dict[str, dict[str, tuple[float, float]]] = {
         "ball_rolling_friction_scale": (0.0, 5.0), "ball_spinning_friction_scale": (0.0, 5.0),
         "ball_restitution": (0.0, 0.3), "link_mass_scale": (0.8, 1.2), "joint_damping": (0.0, 0.5),
         "motor_gain_scale": (0.7, 1.3), "motor_force_scale": (0.7, 1.3), "latency": (0, 2),
-        "action_noise": (0.0, 0.05), "obs_position_noise": (0.0, 0.005), "obs_velocity_noise": (0.0, 0.05),
+        "action_position_noise": (0.0, 0.005), "action_rotation_noise": (0.0, 0.03),
+        "action_joint_noise": (0.0, 0.01), "action_duration_noise": (0.0, 0.03),
+        "obs_position_noise": (0.0, 0.005), "obs_velocity_noise": (0.0, 0.05),
         "camera_yaw": (-5.0, 5.0), "camera_pitch": (-5.0, 5.0), "camera_distance": (-0.05, 0.05),
     },
 }
 
 #: How many ball sizes an env randomizing ``ball_radius`` builds, evenly over its range.
 RADIUS_LEVELS = 5
+
+#: Factors that are no more, and what replaced them (named in the error that refuses them).
+RETIRED: dict[str, str] = {
+    "action_noise": ("was a std in the action box's [-1, 1] units, a different disturbance in every action mode "
+                     "(0.02 was up to 9 mm on a ViaPoint, 0.4 mm on an EEDelta step); give it in physical units "
+                     "instead: action_position_noise (m of hand position), action_rotation_noise (rad of hand "
+                     "rotation), action_joint_noise (rad of joint angle), action_duration_noise (s of a segment's "
+                     "duration); docs/howto/randomization.md has each mode's mapping"),
+}
 
 
 class Randomization:
@@ -181,6 +208,9 @@ def _resolve(spec) -> tuple[str, dict]:
         if not isinstance(base, str) or base not in PRESETS:
             raise ValueError(f"randomize preset must be one of {list(PRESETS)} (one name), got {base!r}")
         ranges.update(PRESETS[base])
+    retired = [k for k in spec if k in RETIRED]
+    if retired:
+        raise ValueError(f"randomize factor {retired[0]!r} is no more: it {RETIRED[retired[0]]}")
     unknown = [k for k in spec if k not in FACTORS]
     if unknown:
         raise ValueError(f"randomize has no factor {unknown[0]!r} (factors: {', '.join(FACTORS)})")

@@ -49,11 +49,11 @@ def test_randomize_expands_the_home_folder_and_the_json_records_the_ranges_it_us
     """Before: '~' was not expanded (it is in --out), and the JSON recorded the file's
     relative name, not the ranges that ran."""
     monkeypatch.setenv("HOME", str(tmp_path))
-    (tmp_path / "lat.yml").write_text("latency: [1, 1]\naction_noise: 0.01\n")
+    (tmp_path / "lat.yml").write_text("latency: [1, 1]\naction_position_noise: 0.001\n")
     out = tmp_path / "r.json"
     assert cli.main([*EVAL, "--randomize", "~/lat.yml", "--json", str(out)]) == 0
     report = json.loads(out.read_text())
-    assert report["env_kwargs"]["randomize"] == {"latency": [1.0, 1.0], "action_noise": [0.01, 0.01]}
+    assert report["env_kwargs"]["randomize"] == {"latency": [1.0, 1.0], "action_position_noise": [0.001, 0.001]}
     assert report["randomize_file"] == str(tmp_path / "lat.yml")
     # relative: the absolute path, and the ranges gym.make takes back as they are
     monkeypatch.chdir(tmp_path)

@@ -30,7 +30,12 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     ({"latency": [0, 1.5]}, "'latency' counts control periods"),
     ({"latency": [0, 10**400]}, "'latency': an integer of 401 digits leaves its allowed range [0, 10] control periods"),
     ({"camera_yaw": -10**400}, "'camera_yaw': a negative integer of 401 digits leaves its allowed range [-45, 45] deg"),
-    ({"action_noise": "a lot"}, "'action_noise' needs a range"),
+    ({"action_position_noise": "a lot"}, "'action_position_noise' needs a range"),
+    ({"action_position_noise": [0, 0.1]}, "'action_position_noise': [0, 0.1] leaves its allowed range [0, 0.05] m"),
+    ({"action_noise": [0, 0.02]}, "'action_noise' is no more: it was a std in the action box's [-1, 1] units"),
+    ({"preset": "mild", "action_noise": 0.02}, "action_position_noise (m of hand position), action_rotation_noise (rad "
+                                               "of hand rotation), action_joint_noise (rad of joint angle), "
+                                               "action_duration_noise (s of a segment's duration)"),
     ({"preset": "wild"}, "preset must be one of"),
     ("wild", "must be a preset (none, mild, strong)"),
     ("missing.yml", "'missing.yml' does not exist"),
@@ -163,16 +168,16 @@ def test_observation_noise_has_the_drawn_spread_on_the_position_and_velocity_row
 
 def test_action_noise_moves_the_arm_off_the_commanded_via_point():
     spreads = {}
-    for std in (0.0, 0.05):
+    for std in (0.0, 0.005):
         ends = []
         for seed in range(3):
-            env = gym.make("Arm6RBallGraspViaPoint-v0", randomize={"action_noise": std})
+            env = gym.make("Arm6RBallGraspViaPoint-v0", randomize={"action_position_noise": std})
             env.reset(seed=seed)
             obs, *_ = env.step(np.zeros(5))
             ends.append(env.unwrapped.robot.hand_pose()[:3, 3])
             env.close()
         spreads[std] = np.ptp(np.array(ends), axis=0).max()
-    assert spreads[0.0] < 1e-9 < 1e-3 < spreads[0.05]
+    assert spreads[0.0] < 1e-9 < 1e-3 < spreads[0.005]
 
 
 @pytest.mark.parametrize("camera, offsets, words", [
@@ -333,7 +338,7 @@ def test_a_signal_stops_the_robustness_run_keeping_every_finished_cell_and_the_s
 
     out = tmp_path / "rob"
     cmd = [sys.executable, "-m", "arm6r_gym.apps.robustness", "--out", str(out), "--episodes", "10",
-           "--factors", "latency", "--policies", "planner"]
+           "--factors", "action_position_noise", "--policies", "planner"]
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 600
     while not list(out.glob("cells/*.json")) and proc.poll() is None and time.monotonic() < deadline:
@@ -360,16 +365,17 @@ def test_eval_randomize_and_the_robustness_table_at_a_small_size(tmp_path):
     report = json.loads(out.read_text())
     assert report["env_kwargs"] == {"randomize": "mild"} and report["episodes"] == 2
     assert cli.main(["eval", "--episodes", "1", "--randomize", "mild", "--env-kwargs", "{randomize: none}"]) == 2
-    assert robustness(["--out", str(tmp_path / "rob"), "--episodes", "2", "--factors", "latency",
+    assert robustness(["--out", str(tmp_path / "rob"), "--episodes", "2", "--factors", "action_position_noise",
                        "--policies", "planner,sac_viapoint_dense"]) == 0
     data = json.loads((tmp_path / "rob" / "robustness.json").read_text())
     conditions = [c["condition"] for c in data["cells"]]
-    assert conditions == [c for c in ["nominal", "latency mild", "latency strong", "all mild", "all strong"]
+    assert conditions == [c for c in ["nominal", "action_position_noise mild", "action_position_noise strong",
+                                      "all mild", "all strong"]
                           for _ in range(2)]
     nominal = [c for c in data["cells"] if c["condition"] == "nominal"]
     assert all(c["success_rate"] == 1.0 for c in nominal), "the fixed world: both succeed"
     assert (tmp_path / "rob" / "robustness.png").stat().st_size > 10_000
-    assert "| latency strong | [0, 2] |" in (tmp_path / "rob" / "robustness.md").read_text()
-    assert robustness(["--out", str(tmp_path / "rob"), "--episodes", "2", "--factors", "latency"]) == 0, \
+    assert "| action_position_noise strong | [0, 0.005] |" in (tmp_path / "rob" / "robustness.md").read_text()
+    assert robustness(["--out", str(tmp_path / "rob"), "--episodes", "2", "--factors", "action_position_noise"]) == 0, \
         "resumes: the cells done are read back"
     assert robustness(["--out", str(tmp_path / "x"), "--factors", "camera_yaw"]) == 2

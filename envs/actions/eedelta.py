@@ -7,7 +7,7 @@ import time
 import numpy as np
 from gymnasium import spaces
 
-from arm6r_gym.envs.actions.base import ActionMode, Workspace, _positive
+from arm6r_gym.envs.actions.base import ActionMode, NoiseTerm, Workspace, _positive, _repeat
 from arm6r_gym.envs.robot import top_down_pose
 from arm6r_gym.kinematics import UnreachablePose
 
@@ -36,6 +36,12 @@ jump to another branch) counts as an IK failure (`ik_reason="joint_jump"`): the 
         self.max_joint_step = max_joint_step
         self.workspace = workspace or Workspace()
         self.space = spaces.Box(-1.0, 1.0, shape=(5,), dtype=np.float32)
+
+    def noise_terms(self) -> list[NoiseTerm]:
+        """Position noise on the step's displacement dx, dy, dz (``max_step`` an action unit),
+        rotation noise on its yaw change (``max_yaw_step``); the gripper entry stays exact."""
+        return [_repeat(range(3), "action_position_noise", self.max_step, "0-2: hand displacement dx, dy, dz"),
+                _repeat([3], "action_rotation_noise", self.max_yaw_step, "3: yaw change")]
 
     def apply(self, action, robot):
         a = np.asarray(action, dtype=float)

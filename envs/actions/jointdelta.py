@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from gymnasium import spaces
 
-from arm6r_gym.envs.actions.base import ActionMode, _positive
+from arm6r_gym.envs.actions.base import ActionMode, NoiseTerm, _positive, _repeat
 
 __all__ = ["JointDelta"]
 
@@ -24,6 +24,11 @@ class JointDelta(ActionMode):
         _positive(max_step=max_step)
         self.max_step = max_step
         self.space = spaces.Box(-1.0, 1.0, shape=(7,), dtype=np.float32)
+
+    def noise_terms(self) -> list[NoiseTerm]:
+        """Joint noise on each of the six joint angle changes (``max_step`` an action unit); the
+        gripper entry stays exact."""
+        return [_repeat(range(6), "action_joint_noise", self.max_step, "0-5: joint angle changes")]
 
     def apply(self, action, robot):
         a = np.asarray(action, dtype=float)

@@ -6,7 +6,16 @@ import numpy as np
 from gymnasium import spaces
 
 from arm6r_gym import checks
-from arm6r_gym.envs.actions.base import ActionMode, DurationRange, Workspace, _executed, _plan, _positive
+from arm6r_gym.envs.actions.base import (
+    ActionMode,
+    DurationRange,
+    NoiseTerm,
+    Workspace,
+    _executed,
+    _plan,
+    _positive,
+    _repeat,
+)
 from arm6r_gym.kinematics import pose_from_xyzrpy
 
 __all__ = ["UNREACHABLE", "ViaPoint"]
@@ -88,6 +97,26 @@ arm does not move (`clipped` is then the whole distance asked)."""
         if self.variable_duration:
             a.append(self.DURATIONS.encode(duration or self.duration))
         return np.clip(np.array(a, dtype=np.float32), -1, 1)
+
+    def noise_terms(self) -> list[NoiseTerm]:
+        """Position noise on the via-point's x, y, z (frame "world": one action unit is the
+        workspace box's half-width on that axis; "hand": ``max_delta``), rotation noise on its
+        yaw (``orientation="full"``: on roll, pitch and yaw, each angle alike), duration noise on
+        the segment's duration (``variable_duration``: 0.75 s an action unit; a fixed duration
+        is no action entry and stays exact). The gripper entry stays exact."""
+        per_m = self.workspace.per_unit if self.frame == "world" else self.max_delta
+        terms = [_repeat(range(3), "action_position_noise", per_m, "0-2: via-point position x, y, z")]
+        if self.orientation == "top_down":
+            terms.append(_repeat([3], "action_rotation_noise", np.pi, "3: via-point yaw"))
+            k = 4
+        else:
+            terms.append(_repeat([3, 4, 5], "action_rotation_noise", (np.pi, np.pi / 2, np.pi),
+                                 "3-5: via-point roll, pitch, yaw"))
+            k = 6
+        if self.variable_duration:
+            terms.append(_repeat([k + 1], "action_duration_noise", self.DURATIONS.per_unit,
+                                 "last (`variable_duration=True`): segment duration"))
+        return terms
 
     def apply(self, action, robot):
         T, close, duration = self.decode(action, robot.hand_pose())

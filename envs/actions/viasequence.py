@@ -6,7 +6,16 @@ import numpy as np
 from gymnasium import spaces
 
 from arm6r_gym import checks
-from arm6r_gym.envs.actions.base import ActionMode, DurationRange, Workspace, _executed, _plan, _positive
+from arm6r_gym.envs.actions.base import (
+    ActionMode,
+    DurationRange,
+    NoiseTerm,
+    Workspace,
+    _executed,
+    _plan,
+    _positive,
+    _repeat,
+)
 from arm6r_gym.envs.robot import Motion, Robot, top_down_pose
 from arm6r_gym.kinematics import UnreachablePose
 
@@ -89,6 +98,26 @@ nothing moves (`ik_failed`)."""
         yaws = (np.asarray(yaws, dtype=float) + np.pi) % (2 * np.pi) - np.pi
         pts = np.column_stack([self.workspace.to_action(pos), yaws / np.pi])
         return np.concatenate([pts.ravel(), self.DURATIONS.encode(np.asarray(durations, dtype=float))])
+
+    def noise_terms(self) -> list[NoiseTerm]:
+        """Position noise on every via-point's x, y, z (one action unit: the workspace box's
+        half-width on that axis), rotation noise on every via-point's yaw, duration noise on
+        every segment's duration (0.5 s an action unit), the place via-points' alike; the
+        release entry stays exact."""
+        terms = []
+        for start, K, kind, at, k, n in ((0, self.n_points, "grasp", "", "k", "K"),
+                                         (5 * self.n_points, self.place_points, "place", "5K+", "m", "M")):
+            if not K:
+                continue
+            terms += [
+                _repeat([start + 4 * j + i for j in range(K) for i in range(3)], "action_position_noise",
+                        np.tile(self.workspace.per_unit, K), f"{at}4{k}+0 … {at}4{k}+2: {kind} via-point {k}'s x, y, z"),
+                _repeat([start + 4 * j + 3 for j in range(K)], "action_rotation_noise", np.pi,
+                        f"{at}4{k}+3: {kind} via-point {k}'s yaw"),
+                _repeat(range(start + 4 * K, start + 5 * K), "action_duration_noise", self.DURATIONS.per_unit,
+                        f"{at}4{n}+{k}: {kind} segment {k}'s duration"),
+            ]
+        return terms
 
     def apply(self, action, robot):
         poses, durations = self.decode(action)
