@@ -5,7 +5,10 @@ randomization, each factor alone at two magnitudes (its range in the "mild" and 
     python -m arm6r_gym.apps.robustness --out results/robustness [--episodes 500] [--jobs 2]
 
 Every (condition, policy) cell is a file under ``OUT/cells/`` written when it finishes, so an
-interrupted run resumes where it stopped (``--force`` recomputes them). With
+interrupted run resumes where it stopped (``--force`` recomputes them). A cell records the
+factor ranges it ran under and is reused only when they, and its number of episodes, are
+those of the run: a preset that has changed since (as ``mild`` did in issue 34) is measured
+again. With
 ``--planner-everywhere PRESET`` it measures the planner under a preset on every task and
 action mode instead (``OUT/planner_PRESET.md``). ``OUT/robustness.md``
 is the table, ``OUT/robustness.png`` the figure (success against magnitude, one line per
@@ -37,12 +40,28 @@ POLICIES: dict[str, tuple[str, str]] = {
 SEED = 100_000
 
 
+def _idle_noise() -> set[str]:
+    """The action-noise factors that act on no table policy's action mode (the ViaPoint grasp
+    has no joint entries and a fixed duration): a row of them would measure the fixed world."""
+    from arm6r_gym.envs.actions import ACTION_MODES, NOISE_FACTORS
+    from arm6r_gym.envs.registry import spec_of
+
+    used = set()
+    for env_id, _ in POLICIES.values():
+        spec = spec_of(env_id)
+        used |= {t.factor for t in ACTION_MODES[spec.mode](**spec.mode_kwargs).noise_terms()}
+    return set(NOISE_FACTORS) - used
+
+
 def conditions(factors: list[str] | None = None) -> list[tuple[str, str, int, object]]:
     """(name, factor, magnitude 0/1/2, randomize spec) of every condition: the fixed world,
-    each factor alone at its mild and its strong range, and every factor together."""
+    each factor alone at its mild and its strong range, and every factor together. The camera
+    factors (image observations only) and action-noise factors that act on none of the
+    policies' action modes are left out."""
     from arm6r_gym.envs.randomize import PRESETS
 
-    state_factors = [f for f in PRESETS["strong"] if not f.startswith("camera_")]
+    idle = _idle_noise()
+    state_factors = [f for f in PRESETS["strong"] if not f.startswith("camera_") and f not in idle]
     chosen = state_factors if factors is None else factors
     unknown = [f for f in chosen if f not in state_factors]
     if unknown:
@@ -64,7 +83,7 @@ def _cell(job) -> dict:
     r = evaluate(env_id, policy=pol, episodes=episodes, seed=SEED, progress=False,
                  env_kwargs={"randomize": spec})
     return {"condition": name, "factor": factor, "magnitude": magnitude, "randomize": spec, "policy": policy,
-            "env_id": env_id, "episodes": r["episodes"], "success_rate": r["success_rate"],
+            "ranges": _ranges(spec), "env_id": env_id, "episodes": r["episodes"], "success_rate": r["success_rate"],
             "success_ci95": r["success_ci95"], "mean_return": r["mean_return"],
             "ik_failures_per_episode": r["ik_failures_per_episode"], "seed": SEED,
             **({"interrupted": r["interrupted"]} if "interrupted" in r else {})}
@@ -90,7 +109,7 @@ def run(out: str | Path, episodes: int = 500, policies: list[str] | None = None,
             path = cells_dir / f"{name.replace(' ', '_')}__{p}.json"
             if path.exists() and not force:
                 cell = json.loads(path.read_text())
-                if cell["episodes"] == episodes:
+                if _reusable(cell, episodes, spec):
                     done[path] = cell
                     continue
             todo.append((path, (name, factor, magnitude, spec, p, episodes)))
@@ -108,6 +127,31 @@ def run(out: str | Path, episodes: int = 500, policies: list[str] | None = None,
     (out / "robustness.md").write_text(table(cells, policies))
     figure(cells, policies, Path(figure_path) if figure_path else out / "robustness.png")
     return cells
+
+
+def _ranges(spec) -> dict[str, list[float]]:
+    """The factor ranges ``spec`` (a preset name, a dict, a file) stands for, as JSON keeps them."""
+    from arm6r_gym.envs.randomize import Randomization
+
+    return {name: [float(low), float(high)] for name, (low, high) in Randomization(spec).ranges.items()}
+
+
+def _reusable(cell: dict, episodes: int, spec) -> bool:
+    """Whether a kept cell is this run's: the same number of episodes and the same factor
+    ranges. A cell kept before cells recorded their ranges counts by its ``randomize``: a
+    dict of ranges, or ``"none"``, is what it ran under; a preset's name may have meant other
+    ranges then, and a factor since retired (``action_noise``) means none of this run's."""
+    if cell.get("episodes") != episodes:
+        return False
+    if "ranges" in cell:
+        return cell["ranges"] == _ranges(spec)
+    kept = cell.get("randomize")
+    if not (isinstance(kept, dict) or kept == "none"):
+        return False
+    try:
+        return _ranges(kept) == _ranges(spec)
+    except ValueError:
+        return False
 
 
 def _cells(todo: list, fn, jobs: int, cells_dir: Path):
@@ -187,7 +231,7 @@ def planner_on_every_task(out: str | Path, preset: str = "mild", episodes: int =
     for task in TASKS:
         for mode in MODES:
             path = cells_dir / f"planner_{preset}__{task}_{mode}.json"
-            if path.exists() and not force and json.loads(path.read_text())["episodes"] == episodes:
+            if path.exists() and not force and _reusable(json.loads(path.read_text()), episodes, preset):
                 results[(task, mode)] = json.loads(path.read_text())
             else:
                 todo.append((path, (task, mode, preset, episodes)))
@@ -215,7 +259,8 @@ def _planner_cell(job) -> dict:
     env_id = f"Arm6RBall{task}{mode}-v0"
     r = evaluate(env_id, policy="planner", episodes=episodes, seed=SEED, progress=False,
                  env_kwargs={"randomize": preset})
-    return {"task": task, "mode": mode, "env_id": env_id, "preset": preset, "episodes": r["episodes"],
+    return {"task": task, "mode": mode, "env_id": env_id, "preset": preset, "ranges": _ranges(preset),
+            "episodes": r["episodes"],
             "success_rate": r["success_rate"], "success_ci95": r["success_ci95"], "seed": SEED,
             **({"interrupted": r["interrupted"]} if "interrupted" in r else {})}
 

@@ -81,6 +81,13 @@ def generated_pages() -> dict[str, str]:
     from arm6r_gym.envs.registry import TASKS, markdown_id_table
 
     pages["randomize_factors.md"] = randomize.markdown_table()
+    from arm6r_gym.envs.actions import EEDelta, JointDelta, ViaPoint, ViaSequence, noise_table
+
+    pages["action_noise.md"] = noise_table({
+        "ViaPoint": ViaPoint(variable_duration=True), "ViaPoint (`frame=\"hand\"`)": ViaPoint(frame="hand"),
+        "ViaPoint (`orientation=\"full\"`)": ViaPoint(orientation="full"),
+        "ViaSequence (`place_points=M`)": ViaSequence(place_points=1), "EEDelta": EEDelta(),
+        "JointDelta": JointDelta()})
     pages["ids.md"] = markdown_id_table()
     for task in TASKS:
         pages[f"ids_{task}.md"] = markdown_id_table(task)
