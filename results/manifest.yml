@@ -304,6 +304,14 @@
   inputs: [results/robustness/cells/planner_mild__*.json]
   note: writes results/robustness/planner_mild.json beside it
 
+- output: results/robustness/planner_mild_issue34/README.md
+  kind: table
+  quoted_in: [docs/results.md]
+  script: null
+  command: "for id in ID...; do arm6r eval --env $id --policy planner --randomize mild --episodes 100 --seed 400000 --no-progress --json results/robustness/planner_mild_issue34/$id.json; done (the 16 sparse task x mode ids; the README's table is written from the JSONs)"
+  inputs: [results/robustness/planner_mild_issue34/*.json]
+  note: "issue 34's mild, 100 episodes per id; pending: the same at --episodes 500 into planner_mild_issue34/500/ (the README has the exact loop)"
+
 # ---------------------------------------------------------------- speed
 
 - output: results/bench.md
