@@ -110,7 +110,8 @@ class Arm6RTaskEnv(gym.Env):
         return self._public(self._get_obs()), numpy_scalars(info)
 
     def step(self, action):
-        action = self.draws.noisy_action(validate.action(action, self.action_space.shape))
+        action = validate.action(action, self.action_space.shape)
+        action = self.draws.noisy_action(action, self.action_mode)   # action noise, in the mode's own terms
         with self.robot.metered() as motors:
             info = self.action_mode.apply(action, self.robot)      # act and simulate
         info.update(motors)                                        # what the motors did

@@ -38,12 +38,12 @@ class EpisodeDraws:
                            if drawn.get(f"obs_{kind}_noise", 0.0) > 0 and rows.size]
         return drawn
 
-    def noisy_action(self, action: np.ndarray) -> np.ndarray:
-        """``action`` with this episode's ``action_noise`` added, clipped to [-1, 1]."""
-        if not self.drawn.get("action_noise"):
+    def noisy_action(self, action: np.ndarray, mode) -> np.ndarray:
+        """``action`` with this episode's action noise, in the action mode's own terms
+        (:meth:`~arm6r_gym.envs.actions.ActionMode.disturb`); itself when the episode drew none."""
+        if not self.drawn:
             return action
-        return np.clip(action + self._rng.normal(0.0, self.drawn["action_noise"], action.shape),  # type: ignore[union-attr]
-                       -1.0, 1.0)
+        return mode.disturb(action, self.drawn, self._rng)
 
     def noisy_observation(self, vector: np.ndarray) -> np.ndarray:
         """The state vector with fresh noise on its position and velocity rows (itself when

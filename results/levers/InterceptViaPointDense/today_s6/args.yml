@@ -1,0 +1,22 @@
+env: Arm6RBallInterceptViaPointDense-v0
+algo: sac
+out: runs/levers/InterceptViaPointDense/today_s6
+timesteps: 40000
+seed: 6
+n_envs: null
+hp:
+- eval_freq=1000
+- eval_episodes=30
+interpolation: quintic
+max_minutes: null
+force: false
+resume: false
+allow_empty_buffer: false
+progress: false
+checkpoint_freq: 1000
+log_every: 0
+config: null
+device: cpu
+threads: 1
+resume_or_start: true
+robot: null
